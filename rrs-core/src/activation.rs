@@ -1,0 +1,155 @@
+//! The RRS activation (paper Eq. 2): `f_alpha(x) = g(alpha x) / alpha` with
+//! `g(u) = sigmoid(u) * softplus(u)`.
+//!
+//! Two evaluations of `g`:
+//!
+//! * [`Activation::Exact`] (floats): the stable closed form, `softplus(u) = max(u, 0) +
+//!   ln(1 + e^-|u|)` and the sigmoid from the same `e^-|u|`, through libm (or std's math with the
+//!   `std` feature). Never overflows: the naive form does in `f32` once `u > ~88`.
+//! * [`Activation::Rational`] (every type; the only one in fixed point): no `exp` or `log` call.
+//!   `e = e^-|u| = 2^-k * p(f)` by range reduction (`k = floor(|u| log2 e)`, a shift, and a
+//!   degree-6 polynomial `p(f) ~ 2^-f` with `p(0) = 1`, `p(1) = 1/2` exactly, so `e` is continuous
+//!   across the seams); `ln(1 + e) = e * q(e)` with a degree-6 polynomial `q` (`q(0) = 1`); then
+//!   `g = (u + ln(1+e)) / (1 + e)` for `u >= 0` and `g = e ln(1+e) / (1 + e)` for `u < 0`.
+//!   `I16F16` computes in `I32F32` and rounds once at the end.
+//!
+//! Both are clamped below at [`Real::TINY`] (smallest positive normal float, or one LSB), so
+//! `f_alpha` is strictly positive in floats and never below one LSB in fixed point. The measured
+//! accuracy of the rational form is in the crate README; the coefficients come from
+//! `rrs-core/tools/fit_activation.py`.
+
+use crate::num::Real;
+
+/// How the activation is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Activation {
+    /// Closed form through libm: floats only.
+    Exact,
+    /// Exp/log-free polynomial evaluation: every type, the only one in fixed point.
+    Rational,
+}
+
+impl Activation {
+    /// `Exact` where the type has it (floats), `Rational` otherwise (fixed point).
+    pub const fn default_for<T: Real>() -> Self {
+        if T::HAS_EXACT { Self::Exact } else { Self::Rational }
+    }
+}
+
+/// Coefficients of `p(f) ~ 2^-f` on `[0, 1]`, lowest degree first; `max |p - 2^-f| = 1.7e-9`.
+pub(crate) const EXP2_NEG: [f64; 7] = [
+    1.00000000000000000e+00,
+    -6.93147079061846361e-01,
+    2.40224561137463349e-01,
+    -5.54915743611424025e-02,
+    9.58068010836615226e-03,
+    -1.27599209510480390e-03,
+    1.09404272264072058e-04,
+];
+
+/// Coefficients of `q(e) ~ ln(1 + e) / e` on `[0, 1]`, lowest degree first;
+/// `max |e q(e) - ln(1 + e)| = 4.1e-7`.
+pub(crate) const LOG1P_RATIO: [f64; 7] = [
+    1.00000000000000000e+00,
+    -4.99754760314583768e-01,
+    3.29778643191084853e-01,
+    -2.29917496404075133e-01,
+    1.40150402674371177e-01,
+    -5.88892844320773393e-02,
+    1.17799507525958580e-02,
+];
+
+#[inline]
+fn horner<W: Real>(coefficients: &[W; 7], x: W) -> W {
+    let mut y = coefficients[6];
+    let mut i = 6;
+    while i > 0 {
+        i -= 1;
+        y = y.sat_mul(x).sat_add(coefficients[i]);
+    }
+    y
+}
+
+/// `e^-|u|` without an `exp` call, in `(0, 1]` (0 where it underflows the type).
+#[inline]
+pub fn exp_neg_abs<W: Real>(u: W) -> W {
+    let v = u.abs().sat_mul(W::LOG2_E);
+    let (k, f) = v.split_floor();
+    horner(&W::EXP2_NEG, f).mul_exp2_neg(k)
+}
+
+/// `g(u)` by the rational form, in the working type, without the positivity clamp.
+#[inline]
+fn g_work<W: Real>(u: W) -> W {
+    let e = exp_neg_abs(u);
+    let log1p = e.sat_mul(horner(&W::LOG1P_RATIO, e));
+    let numerator = if u >= W::ZERO { u.sat_add(log1p) } else { e.sat_mul(log1p) };
+    numerator.sat_div(W::ONE.sat_add(e))
+}
+
+/// `g(u) = sigmoid(u) * softplus(u)` without `exp` or `log`: see the module docs.
+///
+/// # Examples
+/// ```
+/// use fixed::types::I16F16;
+/// use rrs_core::activation::g_rational;
+///
+/// let g0 = g_rational(I16F16::ZERO);
+/// assert!((g0.to_num::<f64>() - core::f64::consts::LN_2 / 2.0).abs() < 2.0 / 65536.0);
+/// ```
+#[inline]
+pub fn g_rational<T: Real>(u: T) -> T {
+    T::from_work(g_work(u.to_work())).max(T::TINY)
+}
+
+/// `g(u)` by the chosen evaluation (`Exact` falls back to `Rational` in fixed point).
+#[inline]
+pub fn g<T: Real>(u: T, activation: Activation) -> T {
+    match activation {
+        Activation::Exact => u.g_exact().max(T::TINY),
+        Activation::Rational => g_rational(u),
+    }
+}
+
+/// `sigmoid(u) = 1 / (1 + e^-u)` without an `exp` call (same `e^-|u|` as [`g_rational`]).
+#[inline]
+pub fn sigmoid_rational<T: Real>(u: T) -> T {
+    let w = u.to_work();
+    let e = exp_neg_abs(w);
+    let numerator = if w >= <T::Work as Real>::ZERO { <T::Work as Real>::ONE } else { e };
+    T::from_work(numerator.sat_div(<T::Work as Real>::ONE.sat_add(e)))
+}
+
+/// `sigmoid(u)` by the chosen evaluation.
+#[inline]
+pub fn sigmoid<T: Real>(u: T, activation: Activation) -> T {
+    match activation {
+        Activation::Exact => u.sigmoid_exact(),
+        Activation::Rational => sigmoid_rational(u),
+    }
+}
+
+/// The RRS activation `f_alpha(x) = g(alpha x) / alpha` (paper Eq. 2), for `alpha > 0`.
+///
+/// Smooth, strictly increasing, `f(0) = ln 2 / (2 alpha)`, `f'(0) = (1 + ln 2) / 4`,
+/// `f(x) ~ x` for large `x` and `f(x) -> 0+` for `x -> -inf`; never below [`Real::TINY`].
+/// The rational form computes the product, `g` and the quotient in the working type and rounds
+/// once.
+///
+/// # Examples
+/// ```
+/// use rrs_core::activation::{f_alpha, Activation};
+///
+/// let f = f_alpha(1.0f64, 0.5, Activation::Exact);
+/// assert!((f - 1.2126).abs() < 1e-4); // SPEC table: x = 1, alpha = 0.5
+/// ```
+#[inline]
+pub fn f_alpha<T: Real>(x: T, alpha: T, activation: Activation) -> T {
+    match activation {
+        Activation::Exact => x.sat_mul(alpha).g_exact().sat_div(alpha).max(T::TINY),
+        Activation::Rational => {
+            let a = alpha.to_work();
+            T::from_work(g_work(x.to_work().sat_mul(a)).sat_div(a)).max(T::TINY)
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! What can go wrong, as values: the core never panics on bad input.
+
+use core::fmt;
+
+/// An error from observing or shaping a reward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Error {
+    /// A reward was NaN or infinite; it was rejected and no state changed.
+    NonFinite,
+    /// Shaping needs statistics, and none have been observed yet.
+    Empty,
+    /// The configuration is invalid.
+    InvalidConfig(ConfigError),
+}
+
+/// Why a [`Config`](crate::Config) was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A fixed alpha, `alpha_min` or `alpha_max` was not strictly positive (or not finite).
+    AlphaNotPositive,
+    /// `alpha_min > alpha_max`.
+    AlphaBoundsReversed,
+    /// The adaptive-alpha window was 0.
+    ZeroWindow,
+    /// The scale floor `eps` was not strictly positive (or not finite).
+    EpsNotPositive,
+    /// [`Activation::Exact`](crate::Activation::Exact) was asked of a fixed-point type.
+    ExactNeedsFloat,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("reward is NaN or infinite"),
+            Self::Empty => f.write_str("no reward statistics yet: observe a reward before shaping"),
+            Self::InvalidConfig(e) => write!(f, "invalid configuration: {e}"),
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::AlphaNotPositive => "alpha must be finite and > 0",
+            Self::AlphaBoundsReversed => "alpha_min must not exceed alpha_max",
+            Self::ZeroWindow => "the adaptive-alpha window must be at least 1",
+            Self::EpsNotPositive => "eps must be finite and > 0",
+            Self::ExactNeedsFloat => "the exact activation needs f32 or f64; use Rational",
+        })
+    }
+}
+
+impl core::error::Error for Error {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Self::InvalidConfig(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+impl From<ConfigError> for Error {
+    fn from(e: ConfigError) -> Self {
+        Self::InvalidConfig(e)
+    }
+}

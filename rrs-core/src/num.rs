@@ -1,0 +1,367 @@
+//! The numeric abstraction: one trait, [`Real`], for `f32`, `f64` and the fixed-point types.
+//!
+//! Every other type in the crate is generic over it. The implementations are written once per
+//! family by a macro (one for floats, one for fixed point), never copied per type.
+//!
+//! Arithmetic goes through explicit `sat_*` methods: in fixed point they **saturate** at the
+//! type's limits (they never wrap, and never panic, also on division by zero); in floats they are
+//! the ordinary IEEE operations.
+
+use crate::stats::moments::{Moments, Welford};
+use crate::stats::sum::{CompensatedSum, Sum};
+
+mod sealed {
+    pub trait Sealed {}
+}
+
+/// A number the shaper can compute in: `f32`, `f64`, and with the `fixed` feature
+/// [`I16F16`](fixed::types::I16F16) and [`I32F32`](fixed::types::I32F32).
+///
+/// The trait is sealed: its accuracy guarantees are measured per type.
+pub trait Real: Copy + PartialOrd + core::fmt::Debug + sealed::Sealed + 'static {
+    /// Count, mean and variance accumulator: Welford updates in floats, exact integer sums in
+    /// fixed point.
+    type Moments: Moments<Self>;
+    /// Plain sum accumulator (the adaptive-alpha rule's `Xi`): compensated in floats, exact in
+    /// fixed point.
+    type Sum: Sum<Self>;
+    /// The type the exp/log-free activation computes in before rounding back: `I32F32` for
+    /// `I16F16` (16 guard bits), the type itself otherwise.
+    type Work: Real;
+
+    /// Short type name, for reports.
+    const NAME: &'static str;
+    /// 0.
+    const ZERO: Self;
+    /// 1/2.
+    const HALF: Self;
+    /// 1.
+    const ONE: Self;
+    /// Largest finite value.
+    const MAX: Self;
+    /// Most negative finite value.
+    const MIN: Self;
+    /// Smallest positive value the activation returns: the smallest positive normal float, or
+    /// one LSB in fixed point.
+    const TINY: Self;
+    /// Default scale floor: `1e-8` in floats, one LSB in fixed point.
+    const DEFAULT_EPS: Self;
+    /// Whether the exact (libm) activation exists for this type (floats only).
+    const HAS_EXACT: bool;
+    /// log2(e), for range reduction.
+    const LOG2_E: Self;
+    /// Coefficients of p(f) ~ 2^-f on [0, 1), lowest degree first.
+    const EXP2_NEG: [Self; 7];
+    /// Coefficients of q(e) ~ ln(1 + e) / e on [0, 1], lowest degree first.
+    const LOG1P_RATIO: [Self; 7];
+
+    /// Nearest value (saturating; NaN gives 0).
+    fn from_f64(x: f64) -> Self;
+    /// The value as `f64` (exact for every type here but `f64`-rounding of `I32F32` extremes).
+    fn to_f64(self) -> f64;
+    /// A sample count as a value (rounded, saturating).
+    fn from_count(n: u64) -> Self;
+    /// False for NaN and infinities; always true in fixed point.
+    fn is_finite(self) -> bool;
+    /// `self + rhs`, saturating in fixed point.
+    fn sat_add(self, rhs: Self) -> Self;
+    /// `self - rhs`, saturating in fixed point.
+    fn sat_sub(self, rhs: Self) -> Self;
+    /// `self * rhs`, saturating in fixed point.
+    fn sat_mul(self, rhs: Self) -> Self;
+    /// `self / rhs`, saturating in fixed point (division by zero gives `MAX` or `MIN` by the
+    /// sign of `self`, and 0 for 0 / 0).
+    fn sat_div(self, rhs: Self) -> Self;
+    /// `|self|`, saturating in fixed point (`|MIN|` is `MAX`).
+    fn abs(self) -> Self;
+    /// The larger of two values (the first for ties).
+    #[inline]
+    fn max(self, other: Self) -> Self {
+        if other > self { other } else { self }
+    }
+    /// The smaller of two values (the first for ties).
+    #[inline]
+    fn min(self, other: Self) -> Self {
+        if other < self { other } else { self }
+    }
+    /// For `self >= 0`: `(k, f)` with `k = floor(self)` and `f = self - k` in `[0, 1)`. Values
+    /// too large for the range reduction give `(u32::MAX, 0)`, which makes `2^-k` vanish.
+    fn split_floor(self) -> (u32, Self);
+    /// `self * 2^-k` (a shift in fixed point, rounding towards minus infinity).
+    fn mul_exp2_neg(self, k: u32) -> Self;
+    /// Widen to the working type (exact).
+    fn to_work(self) -> Self::Work;
+    /// Round from the working type to the nearest value (saturating).
+    fn from_work(w: Self::Work) -> Self;
+    /// `sigmoid(u) * softplus(u)` by libm (floats); fixed point falls back to the rational form.
+    fn g_exact(self) -> Self;
+    /// `1 / (1 + e^-u)` by libm (floats); fixed point falls back to the rational form.
+    fn sigmoid_exact(self) -> Self;
+}
+
+/// Fixed-point types: access to the raw two's-complement bits.
+pub trait Fixed: Real {
+    /// Number of fractional bits: one LSB is `2^-FRAC_BITS`.
+    const FRAC_BITS: u32;
+    /// The raw bits, sign-extended.
+    fn to_raw(self) -> i64;
+    /// The value with these raw bits, saturating to the type's range.
+    fn from_raw(raw: i128) -> Self;
+}
+
+/// Converts an `f64` coefficient table at compile time.
+macro_rules! const_table {
+    ($conv:expr, $table:expr) => {{
+        let src = $table;
+        let mut out = [$conv(0.0); 7];
+        let mut i = 0;
+        while i < 7 {
+            out[i] = $conv(src[i]);
+            i += 1;
+        }
+        out
+    }};
+}
+
+macro_rules! impl_float {
+    ($t:ident, $scalbn:path, $conv:ident) => {
+        /// Compile-time conversion of a coefficient.
+        const fn $conv(x: f64) -> $t {
+            x as $t
+        }
+
+        impl sealed::Sealed for $t {}
+
+        impl Real for $t {
+            type Moments = Welford<$t>;
+            type Sum = CompensatedSum<$t>;
+            type Work = $t;
+
+            const NAME: &'static str = stringify!($t);
+            const ZERO: Self = 0.0;
+            const HALF: Self = 0.5;
+            const ONE: Self = 1.0;
+            const MAX: Self = $t::MAX;
+            const MIN: Self = $t::MIN;
+            const TINY: Self = $t::MIN_POSITIVE;
+            const DEFAULT_EPS: Self = 1e-8;
+            const HAS_EXACT: bool = true;
+            const LOG2_E: Self = core::$t::consts::LOG2_E;
+            const EXP2_NEG: [Self; 7] =
+                const_table!($conv, crate::activation::EXP2_NEG);
+            const LOG1P_RATIO: [Self; 7] =
+                const_table!($conv, crate::activation::LOG1P_RATIO);
+
+            #[inline]
+            fn from_f64(x: f64) -> Self {
+                if x.is_nan() { 0.0 } else { x as $t }
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline]
+            fn from_count(n: u64) -> Self {
+                n as $t
+            }
+            #[inline]
+            fn is_finite(self) -> bool {
+                $t::is_finite(self)
+            }
+            #[inline]
+            fn sat_add(self, rhs: Self) -> Self {
+                self + rhs
+            }
+            #[inline]
+            fn sat_sub(self, rhs: Self) -> Self {
+                self - rhs
+            }
+            #[inline]
+            fn sat_mul(self, rhs: Self) -> Self {
+                self * rhs
+            }
+            #[inline]
+            fn sat_div(self, rhs: Self) -> Self {
+                self / rhs
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                num_traits::float::FloatCore::abs(self)
+            }
+            #[inline]
+            fn split_floor(self) -> (u32, Self) {
+                // 2^-65536 is zero in any float: no need to reduce further.
+                if self < 65536.0 {
+                    let k = self as u32;
+                    (k, self - k as $t)
+                } else {
+                    (u32::MAX, 0.0)
+                }
+            }
+            #[inline]
+            fn mul_exp2_neg(self, k: u32) -> Self {
+                // Exponents beyond the float's range give 0; clamp so the cast cannot wrap.
+                $scalbn(self, -(k.min(4096) as i32))
+            }
+            #[inline]
+            fn to_work(self) -> Self {
+                self
+            }
+            #[inline]
+            fn from_work(w: Self) -> Self {
+                w
+            }
+            #[inline]
+            fn g_exact(self) -> Self {
+                use num_traits::Float;
+                let e = Float::exp(-FloatCore::abs(self));
+                let softplus = FloatCore::max(self, 0.0) + Float::ln_1p(e);
+                let sigmoid = if self >= 0.0 { 1.0 / (1.0 + e) } else { e / (1.0 + e) };
+                sigmoid * softplus
+            }
+            #[inline]
+            fn sigmoid_exact(self) -> Self {
+                use num_traits::Float;
+                let e = Float::exp(-FloatCore::abs(self));
+                if self >= 0.0 { 1.0 / (1.0 + e) } else { e / (1.0 + e) }
+            }
+        }
+    };
+}
+
+use num_traits::float::FloatCore;
+
+impl_float!(f32, libm::scalbnf, f32_const);
+impl_float!(f64, libm::scalbn, f64_const);
+
+#[cfg(feature = "fixed")]
+mod fixed_impls {
+    use super::*;
+    use crate::stats::moments::ExactMoments;
+    use crate::stats::sum::ExactSum;
+    use fixed::types::{I16F16, I32F32};
+
+    macro_rules! impl_fixed {
+        ($t:ident, $bits:ty, $frac:expr, $work:ty, $round_half:expr, $conv:ident) => {
+            /// Compile-time conversion of a coefficient, rounding to nearest.
+            const fn $conv(x: f64) -> $t {
+                let y = x * (1u64 << $frac) as f64;
+                let y = if y >= 0.0 { y + 0.5 } else { y - 0.5 };
+                $t::from_bits(y as $bits)
+            }
+
+            impl sealed::Sealed for $t {}
+
+            impl Fixed for $t {
+                const FRAC_BITS: u32 = $frac;
+                #[inline]
+                fn to_raw(self) -> i64 {
+                    self.to_bits() as i64
+                }
+                #[inline]
+                fn from_raw(raw: i128) -> Self {
+                    let clamped = raw.clamp(<$bits>::MIN as i128, <$bits>::MAX as i128);
+                    $t::from_bits(clamped as $bits)
+                }
+            }
+
+            impl Real for $t {
+                type Moments = ExactMoments<$t>;
+                type Sum = ExactSum<$t>;
+                type Work = $work;
+
+                const NAME: &'static str = stringify!($t);
+                const ZERO: Self = $t::ZERO;
+                const HALF: Self = $t::from_bits(1 << ($frac - 1));
+                const ONE: Self = $t::ONE;
+                const MAX: Self = $t::MAX;
+                const MIN: Self = $t::MIN;
+                const TINY: Self = $t::DELTA;
+                const DEFAULT_EPS: Self = $t::DELTA;
+                const HAS_EXACT: bool = false;
+                const LOG2_E: Self = $t::LOG2_E;
+                const EXP2_NEG: [Self; 7] = const_table!($conv, crate::activation::EXP2_NEG);
+                const LOG1P_RATIO: [Self; 7] = const_table!($conv, crate::activation::LOG1P_RATIO);
+
+                #[inline]
+                fn from_f64(x: f64) -> Self {
+                    if x.is_nan() { $t::ZERO } else { $t::saturating_from_num(x) }
+                }
+                #[inline]
+                fn to_f64(self) -> f64 {
+                    self.to_num::<f64>()
+                }
+                #[inline]
+                fn from_count(n: u64) -> Self {
+                    $t::saturating_from_num(n)
+                }
+                #[inline]
+                fn is_finite(self) -> bool {
+                    true
+                }
+                #[inline]
+                fn sat_add(self, rhs: Self) -> Self {
+                    self.saturating_add(rhs)
+                }
+                #[inline]
+                fn sat_sub(self, rhs: Self) -> Self {
+                    self.saturating_sub(rhs)
+                }
+                #[inline]
+                fn sat_mul(self, rhs: Self) -> Self {
+                    self.saturating_mul(rhs)
+                }
+                #[inline]
+                fn sat_div(self, rhs: Self) -> Self {
+                    if rhs == $t::ZERO {
+                        if self > $t::ZERO {
+                            $t::MAX
+                        } else if self < $t::ZERO {
+                            $t::MIN
+                        } else {
+                            $t::ZERO
+                        }
+                    } else {
+                        self.saturating_div(rhs)
+                    }
+                }
+                #[inline]
+                fn abs(self) -> Self {
+                    self.saturating_abs()
+                }
+                #[inline]
+                fn split_floor(self) -> (u32, Self) {
+                    let bits = self.to_bits();
+                    if bits < 0 {
+                        return (0, $t::ZERO);
+                    }
+                    ((bits >> $frac) as u32, self.frac())
+                }
+                #[inline]
+                fn mul_exp2_neg(self, k: u32) -> Self {
+                    if k >= <$bits>::BITS { $t::ZERO } else { $t::from_bits(self.to_bits() >> k) }
+                }
+                #[inline]
+                fn to_work(self) -> $work {
+                    <$work>::from_num(self)
+                }
+                #[inline]
+                fn from_work(w: $work) -> Self {
+                    // Round to nearest: add half an LSB of this type, then truncate.
+                    $t::saturating_from_num(w.saturating_add(<$work>::from_bits($round_half)))
+                }
+                #[inline]
+                fn g_exact(self) -> Self {
+                    crate::activation::g_rational(self)
+                }
+                #[inline]
+                fn sigmoid_exact(self) -> Self {
+                    crate::activation::sigmoid_rational(self)
+                }
+            }
+        };
+    }
+
+    impl_fixed!(I16F16, i32, 16, I32F32, 1 << 15, i16f16_const);
+    impl_fixed!(I32F32, i64, 32, I32F32, 0, i32f32_const);
+}

@@ -1,0 +1,251 @@
+//! The shaper: configuration apart from running state; `observe`, `shape`, `shape_batch`.
+
+use crate::activation::{Activation, f_alpha};
+use crate::alpha::{Adaptive, AlphaRule, AlphaState};
+use crate::error::{ConfigError, Error};
+use crate::normalize::{Scale, normalize};
+use crate::num::Real;
+use crate::stats::{RunningStats, Statistics, Summary};
+
+/// Everything that is chosen, nothing that runs: scale mode, scale floor, alpha rule and
+/// activation. The statistics kind is the shaper's type parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config<T> {
+    /// How `scale_D` is computed (default [`Scale::Max`], the paper's).
+    pub scale: Scale,
+    /// Floor of `scale_D` (default [`Real::DEFAULT_EPS`]: `1e-8`, or one LSB).
+    pub eps: T,
+    /// Fixed or adaptive alpha (default [`AlphaRule::REFERENCE`]).
+    pub alpha: AlphaRule<T>,
+    /// Evaluation of the activation (default exact in floats, rational in fixed point).
+    pub activation: Activation,
+}
+
+impl<T: Real> Config<T> {
+    /// The paper's defaults: scale `max_D`, eps `1e-8` (one LSB in fixed point), adaptive alpha
+    /// with window 100_000 in `[0.5, 1.0]`.
+    pub const fn new() -> Self {
+        Self {
+            scale: Scale::Max,
+            eps: T::DEFAULT_EPS,
+            alpha: AlphaRule::REFERENCE,
+            activation: Activation::default_for::<T>(),
+        }
+    }
+
+    /// With this scale mode.
+    #[must_use]
+    pub const fn with_scale(mut self, scale: Scale) -> Self {
+        self.scale = scale;
+        self
+    }
+
+    /// With this scale floor.
+    #[must_use]
+    pub const fn with_eps(mut self, eps: T) -> Self {
+        self.eps = eps;
+        self
+    }
+
+    /// With a constant alpha.
+    #[must_use]
+    pub const fn with_fixed_alpha(mut self, alpha: T) -> Self {
+        self.alpha = AlphaRule::Fixed(alpha);
+        self
+    }
+
+    /// With the adaptive rule over `window` steps within `[min, max]`.
+    #[must_use]
+    pub const fn with_adaptive_alpha(mut self, window: u32, min: T, max: T) -> Self {
+        self.alpha = AlphaRule::Adaptive(Adaptive { window, min, max });
+        self
+    }
+
+    /// With this evaluation of the activation.
+    #[must_use]
+    pub const fn with_activation(mut self, activation: Activation) -> Self {
+        self.activation = activation;
+        self
+    }
+
+    /// Checks every parameter.
+    ///
+    /// # Errors
+    /// A [`ConfigError`] naming the first bad parameter.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.eps.is_finite() && self.eps > T::ZERO) {
+            return Err(ConfigError::EpsNotPositive);
+        }
+        if self.activation == Activation::Exact && !T::HAS_EXACT {
+            return Err(ConfigError::ExactNeedsFloat);
+        }
+        self.alpha.validate()
+    }
+
+    /// Shapes `r` with given statistics and alpha: `f_alpha((r - mean_D) / scale_D)`. This is the
+    /// stateless heart of [`Shaper::shape`], for callers that keep statistics elsewhere (a
+    /// replay buffer).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a NaN or infinite `r`.
+    #[inline]
+    pub fn shape_with(&self, stats: &Summary<T>, alpha: T, r: T) -> Result<T, Error> {
+        if !r.is_finite() {
+            return Err(Error::NonFinite);
+        }
+        let x = normalize(r, stats, self.scale, self.eps);
+        Ok(f_alpha(x, alpha, self.activation))
+    }
+}
+
+impl<T: Real> Default for Config<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The running state: statistics and the alpha rule (no configuration).
+///
+/// For `Shaper<f32>` (running statistics) this is 40 bytes (asserted in the tests).
+#[derive(Clone, Debug, PartialEq)]
+pub struct State<T: Real, S> {
+    /// The reward statistics.
+    pub stats: S,
+    /// The alpha rule's state.
+    pub alpha: AlphaState<T>,
+}
+
+/// Rational Reward Shaping for one reward stream.
+///
+/// Contract for one step of the stream: [`observe`](Self::observe) the reward `r_t` (statistics
+/// and alpha now include it), then [`shape`](Self::shape) it; [`step`](Self::step) does both.
+/// `shape` and [`shape_batch`](Self::shape_batch) change nothing, so a learner can shape any
+/// number of sampled batches between observations.
+///
+/// # Examples
+/// ```
+/// use rrs_core::{Config, Shaper};
+///
+/// let mut shaper = Shaper::<f32>::new(Config::new().with_adaptive_alpha(4, 0.5, 1.0)).unwrap();
+/// for r in [0.5, 1.0, -0.25, 2.0, 1.5] {
+///     let shaped = shaper.step(r).unwrap();
+///     assert!(shaped > 0.0);
+/// }
+/// let mut batch = [0.0, 1.0, 2.0];
+/// shaper.shape_batch(&mut batch).unwrap();
+/// assert!(batch[0] < batch[1] && batch[1] < batch[2]);
+/// assert!(shaper.alpha() > 0.75 && shaper.alpha() <= 1.0);
+/// ```
+///
+/// Fixed point, for cores without an FPU:
+/// ```
+/// use fixed::types::I16F16;
+/// use rrs_core::{Config, Shaper, WindowStats};
+///
+/// let config = Config::<I16F16>::new().with_fixed_alpha(I16F16::ONE);
+/// let mut shaper = Shaper::<I16F16, WindowStats<I16F16, 64>>::new(config).unwrap();
+/// let y = shaper.step(I16F16::from_num(3)).unwrap();
+/// assert!(y > I16F16::ZERO);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Shaper<T: Real, S = RunningStats<T>> {
+    config: Config<T>,
+    state: State<T, S>,
+}
+
+impl<T: Real, S: Statistics<T> + Default> Shaper<T, S> {
+    /// A shaper with empty statistics.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when [`Config::validate`] fails.
+    pub fn new(config: Config<T>) -> Result<Self, Error> {
+        Self::with_stats(config, S::default())
+    }
+}
+
+impl<T: Real, S: Statistics<T>> Shaper<T, S> {
+    /// A shaper starting from existing statistics (alpha starts afresh).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when [`Config::validate`] fails.
+    pub fn with_stats(config: Config<T>, stats: S) -> Result<Self, Error> {
+        config.validate()?;
+        Ok(Self { state: State { stats, alpha: AlphaState::new(&config.alpha) }, config })
+    }
+
+    /// Adds a reward to the statistics and takes one step of the alpha rule.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN or an infinity: nothing changes.
+    #[inline]
+    pub fn observe(&mut self, r: T) -> Result<(), Error> {
+        self.state.stats.push(r)?;
+        self.state.alpha.step(&self.config.alpha, self.state.stats.std(), self.config.activation);
+        Ok(())
+    }
+
+    /// Shapes a reward with the current statistics and alpha; changes nothing.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN or an infinity; [`Error::Empty`] before the first
+    /// observation.
+    #[inline]
+    pub fn shape(&self, r: T) -> Result<T, Error> {
+        let stats = self.state.stats.summary().ok_or(Error::Empty)?;
+        self.config.shape_with(&stats, self.state.alpha.alpha(), r)
+    }
+
+    /// Shapes every reward of a slice in place with the current statistics and alpha.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if any reward is NaN or infinite, [`Error::Empty`] before the first
+    /// observation; in both cases the slice is left untouched.
+    pub fn shape_batch(&self, rewards: &mut [T]) -> Result<(), Error> {
+        let stats = self.state.stats.summary().ok_or(Error::Empty)?;
+        if !rewards.iter().all(|r| r.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        let alpha = self.state.alpha.alpha();
+        for r in rewards {
+            *r = f_alpha(normalize(*r, &stats, self.config.scale, self.config.eps), alpha, self.config.activation);
+        }
+        Ok(())
+    }
+
+    /// One stream step: observe `r`, then shape it.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for NaN or an infinity: nothing changes.
+    #[inline]
+    pub fn step(&mut self, r: T) -> Result<T, Error> {
+        self.observe(r)?;
+        self.shape(r)
+    }
+
+    /// The current alpha.
+    #[inline]
+    pub fn alpha(&self) -> T {
+        self.state.alpha.alpha()
+    }
+
+    /// The reward statistics.
+    pub fn stats(&self) -> &S {
+        &self.state.stats
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config<T> {
+        &self.config
+    }
+
+    /// The running state (statistics and alpha rule).
+    pub fn state(&self) -> &State<T, S> {
+        &self.state
+    }
+
+    /// Forgets every reward and restarts the alpha rule.
+    pub fn reset(&mut self) {
+        self.state.stats.clear();
+        self.state.alpha = AlphaState::new(&self.config.alpha);
+    }
+}

@@ -1,0 +1,97 @@
+use crate::error::Error;
+use crate::num::Real;
+use crate::stats::moments::Moments;
+use crate::stats::{Statistics, Summary};
+
+/// Count, mean, population standard deviation, minimum and maximum of every reward pushed, in
+/// constant memory (24 bytes for `f32`).
+///
+/// Floats use Welford's update ([`merge`](Self::merge) is Chan et al.'s); fixed point keeps exact
+/// integer sums (see [`ExactMoments`](crate::stats::moments::ExactMoments) for the limits).
+/// Minimum and maximum are exact.
+///
+/// # Examples
+/// ```
+/// use rrs_core::{RunningStats, Statistics};
+///
+/// let mut stats = RunningStats::<f32>::new();
+/// for r in [1.0, 2.0, 3.0, 4.0] {
+///     stats.push(r).unwrap();
+/// }
+/// let s = stats.summary().unwrap();
+/// assert_eq!((s.count, s.min, s.max), (4, 1.0, 4.0));
+/// assert!((s.mean - 2.5).abs() < 1e-6);
+/// assert!((s.std - 1.25f32.sqrt()).abs() < 1e-6);
+/// assert!(stats.push(f32::NAN).is_err());
+/// assert_eq!(stats.count(), 4);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunningStats<T: Real> {
+    moments: T::Moments,
+    min: T,
+    max: T,
+}
+
+impl<T: Real> RunningStats<T> {
+    /// Empty statistics.
+    pub const fn new() -> Self {
+        Self { moments: <T::Moments as Moments<T>>::EMPTY, min: T::MAX, max: T::MIN }
+    }
+
+    /// Adds all rewards of `other`, as if they had been pushed here.
+    pub fn merge(&mut self, other: &Self) {
+        self.moments.merge(&other.moments);
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+    }
+
+    /// The count/mean/variance accumulator.
+    pub fn moments(&self) -> &T::Moments {
+        &self.moments
+    }
+}
+
+impl<T: Real> Default for RunningStats<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real> Statistics<T> for RunningStats<T> {
+    #[inline]
+    fn push(&mut self, x: T) -> Result<(), Error> {
+        if !x.is_finite() {
+            return Err(Error::NonFinite);
+        }
+        self.moments.push(x);
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+        Ok(())
+    }
+
+    #[inline]
+    fn count(&self) -> u64 {
+        self.moments.count()
+    }
+
+    #[inline]
+    fn summary(&self) -> Option<Summary<T>> {
+        (self.count() > 0).then(|| Summary {
+            count: self.count(),
+            // Float rounding may push the mean a hair outside the extremes.
+            mean: self.moments.mean().max(self.min).min(self.max),
+            std: self.moments.std(),
+            min: self.min,
+            max: self.max,
+        })
+    }
+
+    #[inline]
+    fn std(&self) -> Option<T> {
+        (self.count() > 0).then(|| self.moments.std())
+    }
+
+    fn clear(&mut self) {
+        *self = Self::new();
+    }
+}

@@ -1,0 +1,87 @@
+//! Plain sums, as the adaptive-alpha rule needs them (`Xi`, paper Eq. 4).
+
+#[cfg(feature = "fixed")]
+use core::marker::PhantomData;
+
+use num_traits::Float;
+
+use crate::num::Real;
+#[cfg(feature = "fixed")]
+use crate::num::Fixed;
+
+/// A sum of values that can be read back as a mean over a count.
+pub trait Sum<T>: Copy + core::fmt::Debug + PartialEq {
+    /// The empty sum.
+    const ZERO: Self;
+    /// Adds one value.
+    fn add(&mut self, x: T);
+    /// `sum / n` (0 for `n = 0`), rounded to `T`, saturating in fixed point.
+    fn div_count(&self, n: u32) -> T;
+}
+
+/// Neumaier-compensated float sum: the error stays at a few ULPs of the result, independent of
+/// the number of terms, where a plain `f32` sum of `10^5` terms loses about three digits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompensatedSum<T> {
+    sum: T,
+    compensation: T,
+}
+
+impl<T: Float + Real> Sum<T> for CompensatedSum<T> {
+    const ZERO: Self = Self { sum: T::ZERO, compensation: T::ZERO };
+
+    #[inline]
+    fn add(&mut self, x: T) {
+        let t = self.sum + x;
+        if Float::abs(self.sum) >= Float::abs(x) {
+            self.compensation = self.compensation + ((self.sum - t) + x);
+        } else {
+            self.compensation = self.compensation + ((x - t) + self.sum);
+        }
+        self.sum = t;
+    }
+
+    #[inline]
+    fn div_count(&self, n: u32) -> T {
+        if n == 0 {
+            return T::ZERO;
+        }
+        (self.sum + self.compensation) / T::from_count(u64::from(n))
+    }
+}
+
+/// Exact fixed-point sum: the raw values added in an `i128`, exact for more than `2^63` terms
+/// of any `I32F32` value.
+#[cfg(feature = "fixed")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExactSum<T> {
+    raw: i128,
+    _t: PhantomData<T>,
+}
+
+#[cfg(feature = "fixed")]
+impl<T: Fixed> Sum<T> for ExactSum<T> {
+    const ZERO: Self = Self { raw: 0, _t: PhantomData };
+
+    #[inline]
+    fn add(&mut self, x: T) {
+        self.raw = self.raw.saturating_add(i128::from(x.to_raw()));
+    }
+
+    #[inline]
+    fn div_count(&self, n: u32) -> T {
+        if n == 0 {
+            return T::ZERO;
+        }
+        T::from_raw(div_round(self.raw, i128::from(n)))
+    }
+}
+
+/// `a / b` rounded to nearest, ties away from zero (`b > 0`).
+#[cfg(feature = "fixed")]
+#[inline]
+pub(crate) fn div_round(a: i128, b: i128) -> i128 {
+    let q = a.div_euclid(b);
+    let r = a.rem_euclid(b);
+    if 2 * r >= b { q + 1 } else { q }
+}
