@@ -67,6 +67,30 @@ impl TaskName {
         }
     }
 
+    /// The model file in Gymnasium's assets directory, e.g. `"half_cheetah.xml"`.
+    pub const fn model_file(self) -> &'static str {
+        match self {
+            TaskName::Hopper => Hopper::MODEL_FILE,
+            TaskName::HalfCheetah => HalfCheetah::MODEL_FILE,
+            TaskName::Walker2d => Walker2d::MODEL_FILE,
+            TaskName::Ant => Ant::MODEL_FILE,
+            TaskName::Humanoid => Humanoid::MODEL_FILE,
+            TaskName::HumanoidStandup => HumanoidStandup::MODEL_FILE,
+        }
+    }
+
+    /// Physics steps per environment step.
+    pub const fn frame_skip(self) -> usize {
+        match self {
+            TaskName::Hopper => Hopper::FRAME_SKIP,
+            TaskName::HalfCheetah => HalfCheetah::FRAME_SKIP,
+            TaskName::Walker2d => Walker2d::FRAME_SKIP,
+            TaskName::Ant => Ant::FRAME_SKIP,
+            TaskName::Humanoid => Humanoid::FRAME_SKIP,
+            TaskName::HumanoidStandup => HumanoidStandup::FRAME_SKIP,
+        }
+    }
+
     /// Gymnasium's id, e.g. `"HalfCheetah-v5"`.
     pub fn gym_id(self) -> String {
         format!("{}-v5", self.name())
