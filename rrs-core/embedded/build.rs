@@ -1,0 +1,15 @@
+//! Puts the memory map of the board that the target is emulated on (memory/TARGET.x) where
+//! cortex-m-rt's link.x finds it, as `memory.x`.
+use std::path::PathBuf;
+
+fn main() {
+    let target = std::env::var("TARGET").expect("cargo sets TARGET");
+    let src = PathBuf::from(format!("memory/{target}.x"));
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let map =
+        std::fs::read(&src).unwrap_or_else(|e| panic!("no memory map {}: {e}", src.display()));
+    std::fs::write(out.join("memory.x"), map).expect("write memory.x");
+    println!("cargo::rustc-link-search={}", out.display());
+    println!("cargo::rerun-if-changed={}", src.display());
+    println!("cargo::rerun-if-changed=build.rs");
+}
