@@ -15,66 +15,105 @@ use rand_pcg::Pcg64;
 use rrs_sim::tasks::Sim;
 use rrs_sim::{Env, TaskName, make, setup};
 
-/// Env steps timed per round: about 1.5 s of physics each.
+/// Env steps per pass: about a second of physics each on an idle machine.
 fn steps_for(task: TaskName) -> usize {
     match task {
-        TaskName::Hopper => 20_000,
-        TaskName::HalfCheetah => 40_000,
-        TaskName::Walker2d => 10_000,
-        TaskName::Ant => 10_000,
-        TaskName::Humanoid => 4_000,
-        TaskName::HumanoidStandup => 5_000,
+        TaskName::Hopper => 15_000,
+        TaskName::HalfCheetah => 30_000,
+        TaskName::Walker2d => 8_000,
+        TaskName::Ant => 6_000,
+        TaskName::Humanoid => 3_000,
+        TaskName::HumanoidStandup => 3_000,
     }
 }
 
-/// Rounds of the Rust pair (alternating, best taken) and of Gymnasium.
-const ROUNDS: usize = 5;
-const PY_ROUNDS: usize = 2;
+/// Passes over the actions. The Rust env and the bare loop alternate every [`CHUNK`] steps, so
+/// that both see the same load on a shared machine, and each chunk's time is its fastest pass
+/// (a chunk that the scheduler interrupted in one pass counts as in the others).
+const ROUNDS: usize = 4;
+const CHUNK: usize = 100;
+const PY_ROUNDS: usize = 3;
 
-/// One timed run of the Rust environment; returns the rate and each episode's start state
-/// and length, so that the bare loop can replay the same states.
-#[allow(clippy::type_complexity)]
-fn run_env(env: &mut dyn Env, actions: &[Vec<f64>]) -> (f64, Vec<(Vec<f64>, Vec<f64>, usize)>) {
-    let mut episodes = Vec::new();
+/// An episode start: the step index after which the env reset, and the state it reset to.
+type Reset = (usize, Vec<f64>, Vec<f64>);
+
+/// The env's trajectory under `actions` from `reset(Some(0))`: where it reset, and to what.
+fn schedule(env: &mut dyn Env, actions: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>, Vec<Reset>) {
     env.reset(Some(0)).unwrap();
-    let mut start = (env.qpos().to_vec(), env.qvel().to_vec());
-    let mut len = 0;
-    let t = Instant::now();
-    for action in actions {
+    let start = (env.qpos().to_vec(), env.qvel().to_vec());
+    let mut resets = Vec::new();
+    for (i, action) in actions.iter().enumerate() {
         let step = env.step(action).unwrap();
-        black_box(step.observation);
-        len += 1;
         if step.terminated || step.truncated {
             env.reset(None).unwrap();
-            episodes.push((start.0, start.1, len));
-            // Recording the start state is not part of the environment's cost.
-            start = (env.qpos().to_vec(), env.qvel().to_vec());
-            len = 0;
+            resets.push((i, env.qpos().to_vec(), env.qvel().to_vec()));
         }
     }
-    let rate = actions.len() as f64 / t.elapsed().as_secs_f64();
-    episodes.push((start.0, start.1, len));
-    (rate, episodes)
+    (start.0, start.1, resets)
 }
 
-/// The bare physics loop over the same episodes: reset (`mj_resetData`, the state,
-/// `mj_forward`), then per step `ctrl` and `mj_step` x frame skip.
-fn run_bare(sim: &mut Sim, actions: &[Vec<f64>], episodes: &[(Vec<f64>, Vec<f64>, usize)]) -> f64 {
-    let t = Instant::now();
-    let mut actions = actions.iter();
-    for (qpos, qvel, len) in episodes {
-        let data = sim.data_mut();
-        data.reset();
-        data.qpos_mut().copy_from_slice(qpos);
-        data.qvel_mut().copy_from_slice(qvel);
-        data.forward();
-        for action in actions.by_ref().take(*len) {
-            sim.physics_step(action);
+fn restart(sim: &mut Sim, qpos: &[f64], qvel: &[f64]) {
+    let data = sim.data_mut();
+    data.reset();
+    data.qpos_mut().copy_from_slice(qpos);
+    data.qvel_mut().copy_from_slice(qvel);
+    data.forward();
+}
+
+/// Seconds spent by the Rust env and by the bare physics loop on the same trajectory. They take
+/// turns every [`CHUNK`] steps (first one, then the other, alternately), so that both see the
+/// same load on a shared machine. The bare loop is `ctrl`, `mj_step` x frame skip, and where
+/// the env reset (known from [`schedule`]): `mj_resetData`, the same state, `mj_forward`.
+/// Returns each chunk's seconds, env then bare.
+#[allow(clippy::type_complexity)]
+fn time_pair(
+    env: &mut dyn Env,
+    sim: &mut Sim,
+    actions: &[Vec<f64>],
+    (qpos0, qvel0, resets): &(Vec<f64>, Vec<f64>, Vec<Reset>),
+) -> (Vec<f64>, Vec<f64>) {
+    env.reset(Some(0)).unwrap();
+    restart(sim, qpos0, qvel0);
+    let mut next_reset = resets.iter().peekable();
+    let (mut env_s, mut bare_s) = (Vec::new(), Vec::new());
+    for (c, chunk) in actions.chunks(CHUNK).enumerate() {
+        let first = c * CHUNK;
+        let mut run_env = || {
+            let t = Instant::now();
+            for action in chunk {
+                let step = env.step(action).unwrap();
+                black_box(step.observation);
+                if step.terminated || step.truncated {
+                    env.reset(None).unwrap();
+                }
+            }
+            t.elapsed().as_secs_f64()
+        };
+        let mut run_bare = || {
+            let t = Instant::now();
+            for (i, action) in chunk.iter().enumerate() {
+                sim.physics_step(action);
+                if let Some((_, qpos, qvel)) = next_reset.next_if(|r| r.0 == first + i) {
+                    restart(sim, qpos, qvel);
+                }
+            }
+            black_box(sim.qpos());
+            t.elapsed().as_secs_f64()
+        };
+        if c % 2 == 0 {
+            env_s.push(run_env());
+            bare_s.push(run_bare());
+        } else {
+            bare_s.push(run_bare());
+            env_s.push(run_env());
         }
-        black_box(sim.qpos());
     }
-    let steps: usize = episodes.iter().map(|e| e.2).sum();
-    steps as f64 / t.elapsed().as_secs_f64()
+    assert_eq!(
+        env.qpos(),
+        sim.qpos(),
+        "the two loops left the same trajectory"
+    );
+    (env_s, bare_s)
 }
 
 fn run_python(task: TaskName, steps: usize) -> Option<f64> {
@@ -84,6 +123,7 @@ fn run_python(task: TaskName, steps: usize) -> Option<f64> {
         .arg(task.gym_id())
         .arg(steps.to_string())
         .arg(PY_ROUNDS.to_string())
+        .arg(CHUNK.to_string())
         .current_dir(std::env::temp_dir())
         .output()
         .ok()?;
@@ -129,12 +169,17 @@ fn main() {
             })
             .collect();
         let mut sim = Sim::load(task.model_file(), task.frame_skip()).unwrap();
-        let (mut rust, mut bare) = (0.0_f64, 0.0_f64);
+        let trajectory = schedule(env.as_mut(), &actions);
+        let chunks = actions.len().div_ceil(CHUNK);
+        let (mut env_s, mut bare_s) = (vec![f64::INFINITY; chunks], vec![f64::INFINITY; chunks]);
         for _ in 0..ROUNDS {
-            let (rate, episodes) = run_env(env.as_mut(), &actions);
-            rust = rust.max(rate);
-            bare = bare.max(run_bare(&mut sim, &actions, &episodes));
+            let (e, b) = time_pair(env.as_mut(), &mut sim, &actions, &trajectory);
+            for (best, t) in env_s.iter_mut().zip(e).chain(bare_s.iter_mut().zip(b)) {
+                *best = best.min(t);
+            }
         }
+        let rust = steps as f64 / env_s.iter().sum::<f64>();
+        let bare = steps as f64 / bare_s.iter().sum::<f64>();
         let gym = if python {
             run_python(task, steps)
         } else {
