@@ -1,8 +1,8 @@
 //! Parity with Gymnasium, the oracle: for each task, Gymnasium's Python environment (through
 //! `tests/parity.py`, run with the venv's python from `bash scripts/setup`) and the Rust
-//! environment start from the same states and get the same 1,000 actions; every observation,
-//! reward, reward term, terminated and truncated flag must agree within 1e-9 (max abs). Episodes
-//! that end start again from the next known state, on both sides.
+//! environment start from the same states and get the same 1,000 actions (some out of bounds);
+//! every observation, reward, reward term, terminated and truncated flag must agree within 1e-9
+//! (max abs). Episodes that end start again from the next known state, on both sides.
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -30,13 +30,15 @@ fn start_states(env: &mut dyn Env) -> Vec<(Vec<f64>, Vec<f64>)> {
         .collect()
 }
 
+/// Uniform random actions over 1.2 times the bounds, so that some are out of bounds: neither
+/// side clips them (MuJoCo clamps the controls; the control costs use the actions as given).
 fn actions(env: &dyn Env, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = Pcg64::seed_from_u64(seed);
     (0..STEPS)
         .map(|_| {
             env.action_bounds()
                 .iter()
-                .map(|&(lo, hi)| rng.random_range(lo..hi))
+                .map(|&(lo, hi)| 1.2 * rng.random_range(lo..hi))
                 .collect()
         })
         .collect()
