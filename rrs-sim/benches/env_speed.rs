@@ -108,11 +108,7 @@ fn time_pair(
             env_s.push(run_env());
         }
     }
-    assert_eq!(
-        env.qpos(),
-        sim.qpos(),
-        "the two loops left the same trajectory"
-    );
+    assert_eq!(env.qpos(), sim.qpos(), "the two loops left the same trajectory");
     (env_s, bare_s)
 }
 
@@ -161,12 +157,7 @@ fn main() {
         let mut env = make(task).unwrap();
         let mut rng = Pcg64::seed_from_u64(1);
         let actions: Vec<Vec<f64>> = (0..steps)
-            .map(|_| {
-                env.action_bounds()
-                    .iter()
-                    .map(|&(lo, hi)| rng.random_range(lo..hi))
-                    .collect()
-            })
+            .map(|_| env.action_bounds().iter().map(|&(lo, hi)| rng.random_range(lo..hi)).collect())
             .collect();
         let mut sim = Sim::load(task.model_file(), task.frame_skip()).unwrap();
         let trajectory = schedule(env.as_mut(), &actions);
@@ -180,17 +171,11 @@ fn main() {
         }
         let rust = steps as f64 / env_s.iter().sum::<f64>();
         let bare = steps as f64 / bare_s.iter().sum::<f64>();
-        let gym = if python {
-            run_python(task, steps)
-        } else {
-            None
-        };
+        let gym = if python { run_python(task, steps) } else { None };
         let (gym_rate, vs_gym, bare_vs_gym) = match gym {
-            Some(g) => (
-                format!("{g:.0}"),
-                format!("{:.2}x", rust / g),
-                format!("{:.2}x", bare / g),
-            ),
+            Some(g) => {
+                (format!("{g:.0}"), format!("{:.2}x", rust / g), format!("{:.2}x", bare / g))
+            }
             None => ("-".into(), "-".into(), "-".into()),
         };
         println!(

@@ -56,11 +56,9 @@ impl fmt::Display for SimError {
                 "unknown task `{name}`; valid tasks: {}",
                 crate::TaskName::ALL.map(|t| t.name()).join(", ")
             ),
-            Self::Length {
-                what,
-                expected,
-                got,
-            } => write!(f, "{what} has length {got}, the task needs {expected}"),
+            Self::Length { what, expected, got } => {
+                write!(f, "{what} has length {got}, the task needs {expected}")
+            }
             Self::NotFinite { what, index, value } => {
                 write!(f, "{what}[{index}] is {value}, not a finite number")
             }

@@ -61,12 +61,7 @@ fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>, String> {
             line.split(',')
                 .map(|cell| {
                     cell.trim().parse::<f64>().map_err(|_| {
-                        format!(
-                            "{}:{}: {:?} is not a number",
-                            path.display(),
-                            i + 1,
-                            cell.trim()
-                        )
+                        format!("{}:{}: {:?} is not a number", path.display(), i + 1, cell.trim())
                     })
                 })
                 .collect()
@@ -93,8 +88,7 @@ fn rollout(args: &RolloutArgs) -> Result<(), String> {
                     rows.len()
                 ));
             };
-            env.reset_to_state(qpos, qvel)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+            env.reset_to_state(qpos, qvel).map_err(|e| format!("{}: {e}", path.display()))?;
         }
         None => {
             env.reset(Some(args.seed)).map_err(|e| e.to_string())?;
@@ -103,10 +97,8 @@ fn rollout(args: &RolloutArgs) -> Result<(), String> {
     let given = match &args.actions {
         Some(path) => {
             let rows = read_rows(path)?;
-            if let Some((i, row)) = rows
-                .iter()
-                .enumerate()
-                .find(|(_, r)| r.len() != env.action_dim())
+            if let Some((i, row)) =
+                rows.iter().enumerate().find(|(_, r)| r.len() != env.action_dim())
             {
                 return Err(format!(
                     "{}: action {} has {} values, {} needs {}",
@@ -121,9 +113,7 @@ fn rollout(args: &RolloutArgs) -> Result<(), String> {
         }
         None => None,
     };
-    let steps = given
-        .as_ref()
-        .map_or(args.steps.unwrap_or(usize::MAX), Vec::len);
+    let steps = given.as_ref().map_or(args.steps.unwrap_or(usize::MAX), Vec::len);
     let mut rng = Pcg64::seed_from_u64(args.seed.wrapping_add(0x5eed));
     let mut action = vec![0.0; env.action_dim()];
 
@@ -151,13 +141,8 @@ fn rollout(args: &RolloutArgs) -> Result<(), String> {
         let step = env.step(&action).map_err(|e| format!("step {i}: {e}"))?;
         write!(out, "{i},{:?}", step.reward).map_err(io_err)?;
         csv(&mut out, step.reward_terms).map_err(io_err)?;
-        write!(
-            out,
-            ",{},{}",
-            u8::from(step.terminated),
-            u8::from(step.truncated)
-        )
-        .map_err(io_err)?;
+        write!(out, ",{},{}", u8::from(step.terminated), u8::from(step.truncated))
+            .map_err(io_err)?;
         csv(&mut out, step.observation).map_err(io_err)?;
         writeln!(out).map_err(io_err)?;
         if step.terminated || step.truncated {

@@ -22,10 +22,7 @@ fn sizes_and_bounds_are_gymnasiums() {
         assert_eq!(env.action_dim(), act, "{task}");
         assert_eq!((env.nq(), env.nv()), (nq, nv), "{task}");
         assert_eq!(env.reward_terms().len(), terms, "{task}");
-        assert!(
-            env.action_bounds().iter().all(|&b| b == (-bound, bound)),
-            "{task}"
-        );
+        assert!(env.action_bounds().iter().all(|&b| b == (-bound, bound)), "{task}");
         let step = env.step(&vec![0.0; act]).unwrap();
         assert_eq!(step.observation.len(), obs, "{task}");
         assert_eq!(step.reward_terms.len(), terms, "{task}");
@@ -36,18 +33,12 @@ fn sizes_and_bounds_are_gymnasiums() {
 fn task_names_parse() {
     for task in TaskName::ALL {
         assert_eq!(task.name().parse::<TaskName>().unwrap(), task);
-        assert_eq!(
-            task.gym_id().to_lowercase().parse::<TaskName>().unwrap(),
-            task
-        );
+        assert_eq!(task.gym_id().to_lowercase().parse::<TaskName>().unwrap(), task);
     }
     let err = "Swimmer".parse::<TaskName>().unwrap_err();
     assert_eq!(err, SimError::UnknownTask("Swimmer".into()));
     let msg = err.to_string();
-    assert!(
-        msg.contains("Hopper") && msg.contains("HumanoidStandup"),
-        "{msg}"
-    );
+    assert!(msg.contains("Hopper") && msg.contains("HumanoidStandup"), "{msg}");
 }
 
 #[test]
@@ -84,33 +75,18 @@ fn bad_actions_are_errors_and_step_nothing() {
     let before = env.qpos().to_vec();
     assert_eq!(
         env.step(&[0.0; 5]).unwrap_err(),
-        SimError::Length {
-            what: "action",
-            expected: 6,
-            got: 5
-        }
+        SimError::Length { what: "action", expected: 6, got: 5 }
     );
     let mut nan = [0.0; 6];
     nan[2] = f64::NAN;
     assert!(matches!(
         env.step(&nan).unwrap_err(),
-        SimError::NotFinite {
-            what: "action",
-            index: 2,
-            ..
-        }
+        SimError::NotFinite { what: "action", index: 2, .. }
     ));
     let mut inf = [0.0; 6];
     inf[0] = f64::INFINITY;
-    assert!(matches!(
-        env.step(&inf).unwrap_err(),
-        SimError::NotFinite { .. }
-    ));
-    assert_eq!(
-        env.qpos(),
-        before.as_slice(),
-        "a rejected action must not step"
-    );
+    assert!(matches!(env.step(&inf).unwrap_err(), SimError::NotFinite { .. }));
+    assert_eq!(env.qpos(), before.as_slice(), "a rejected action must not step");
     env.step(&[0.0; 6]).unwrap();
 }
 
@@ -169,10 +145,7 @@ fn termination_ends_the_episode() {
     env.reset_to_state(&qpos, &[0.0; 6]).unwrap();
     let step = env.step(&[0.0; 3]).unwrap();
     assert!(step.terminated && !step.truncated);
-    assert_eq!(
-        step.reward_terms[2], 0.0,
-        "no healthy reward when unhealthy"
-    );
+    assert_eq!(step.reward_terms[2], 0.0, "no healthy reward when unhealthy");
     assert_eq!(env.step(&[0.0; 3]).unwrap_err(), SimError::NeedsReset);
     qpos[2] = 0.0;
     env.reset_to_state(&qpos, &[0.0; 6]).unwrap();
@@ -188,16 +161,8 @@ fn reward_is_the_sum_of_its_terms() {
         env.reset(Some(0)).unwrap();
         let action: Vec<f64> = env.action_bounds().iter().map(|b| 0.3 * b.1).collect();
         let step = env.step(&action).unwrap();
-        let constant = if task == TaskName::HumanoidStandup {
-            1.0
-        } else {
-            0.0
-        };
+        let constant = if task == TaskName::HumanoidStandup { 1.0 } else { 0.0 };
         let sum: f64 = step.reward_terms.iter().sum::<f64>() + constant;
-        assert!(
-            (step.reward - sum).abs() < 1e-9,
-            "{task}: {} vs {sum}",
-            step.reward
-        );
+        assert!((step.reward - sum).abs() < 1e-9, "{task}: {} vs {sum}", step.reward);
     }
 }

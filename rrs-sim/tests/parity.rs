@@ -36,10 +36,7 @@ fn actions(env: &dyn Env, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = Pcg64::seed_from_u64(seed);
     (0..STEPS)
         .map(|_| {
-            env.action_bounds()
-                .iter()
-                .map(|&(lo, hi)| 1.2 * rng.random_range(lo..hi))
-                .collect()
+            env.action_bounds().iter().map(|&(lo, hi)| 1.2 * rng.random_range(lo..hi)).collect()
         })
         .collect()
 }
@@ -66,10 +63,7 @@ fn parse(text: &str) -> Vec<Line> {
             let mut cells = line.split(',');
             let kind = cells.next().unwrap().to_owned();
             let values = cells
-                .map(|c| {
-                    c.parse()
-                        .unwrap_or_else(|_| panic!("bad number {c:?} in {line:?}"))
-                })
+                .map(|c| c.parse().unwrap_or_else(|_| panic!("bad number {c:?} in {line:?}")))
                 .collect();
             Line { kind, values }
         })
@@ -78,11 +72,7 @@ fn parse(text: &str) -> Vec<Line> {
 
 fn run_python(task: TaskName, states: &Path, actions: &Path, terms: &[&str]) -> String {
     let python = setup::python();
-    assert!(
-        python.exists(),
-        "the Python venv {} is missing: {SETUP_FIX}",
-        python.display()
-    );
+    assert!(python.exists(), "the Python venv {} is missing: {SETUP_FIX}", python.display());
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/parity.py");
     let out = Command::new(&python)
         .arg(&script)
@@ -113,10 +103,7 @@ fn run_rust(env: &mut dyn Env, states: &[(Vec<f64>, Vec<f64>)], actions: &[Vec<f
         let obs = env.reset_to_state(qpos, qvel).unwrap();
         let mut values = vec![episode as f64];
         values.extend_from_slice(obs);
-        lines.push(Line {
-            kind: "reset".into(),
-            values,
-        });
+        lines.push(Line { kind: "reset".into(), values });
     };
     start(env, episode, &mut lines);
     for (i, action) in actions.iter().enumerate() {
@@ -127,10 +114,7 @@ fn run_rust(env: &mut dyn Env, states: &[(Vec<f64>, Vec<f64>)], actions: &[Vec<f
         values.push(f64::from(u8::from(step.truncated)));
         values.extend_from_slice(step.observation);
         let done = step.terminated || step.truncated;
-        lines.push(Line {
-            kind: "step".into(),
-            values,
-        });
+        lines.push(Line { kind: "step".into(), values });
         if done {
             episode += 1;
             start(env, episode, &mut lines);
@@ -146,20 +130,10 @@ fn parity(task: TaskName) {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let states_path = dir.join(format!("parity-{task}-states.csv"));
     let actions_path = dir.join(format!("parity-{task}-actions.csv"));
-    write_rows(
-        &states_path,
-        states
-            .iter()
-            .flat_map(|(q, v)| [q.as_slice(), v.as_slice()]),
-    );
+    write_rows(&states_path, states.iter().flat_map(|(q, v)| [q.as_slice(), v.as_slice()]));
     write_rows(&actions_path, actions.iter().map(Vec::as_slice));
 
-    let gym = parse(&run_python(
-        task,
-        &states_path,
-        &actions_path,
-        env.reward_terms(),
-    ));
+    let gym = parse(&run_python(task, &states_path, &actions_path, env.reward_terms()));
     let rust = run_rust(env.as_mut(), &states, &actions);
 
     assert_eq!(gym.len(), rust.len(), "{task}: line counts differ");
@@ -167,11 +141,7 @@ fn parity(task: TaskName) {
     let (mut max_diff, mut terminations, mut truncations) = (0.0_f64, 0, 0);
     for (g, r) in gym.iter().zip(&rust) {
         assert_eq!(g.kind, r.kind, "{task}: {g:?} vs {r:?}");
-        assert_eq!(
-            g.values.len(),
-            r.values.len(),
-            "{task}: lengths of {g:?} vs {r:?}"
-        );
+        assert_eq!(g.values.len(), r.values.len(), "{task}: lengths of {g:?} vs {r:?}");
         if g.kind == "step" {
             let flags = 2 + n_terms;
             assert_eq!(
@@ -198,11 +168,7 @@ fn parity(task: TaskName) {
     if terminates {
         assert!(terminations > 0, "{task}: the run crossed no termination");
     } else {
-        assert_eq!(
-            truncations,
-            STEPS / 1000,
-            "{task}: truncation at 1000 steps"
-        );
+        assert_eq!(truncations, STEPS / 1000, "{task}: truncation at 1000 steps");
     }
     eprintln!(
         "{task}: {STEPS} steps, {terminations} terminations, {truncations} truncations, \

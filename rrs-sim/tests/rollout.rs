@@ -23,36 +23,16 @@ fn rollout_prints_what_the_library_computes() {
     let mut env = make(TaskName::Walker2d).unwrap();
     env.reset(Some(5)).unwrap();
     let (qpos, qvel) = (env.qpos().to_vec(), env.qvel().to_vec());
-    let join = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{x:?}"))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let actions: Vec<Vec<f64>> = (0..5)
-        .map(|i| (0..6).map(|j| ((i * 6 + j) as f64 * 0.37).sin()).collect())
-        .collect();
-    let state = tmp(
-        "rollout-state.csv",
-        &format!("{}\n{}\n", join(&qpos), join(&qvel)),
-    );
+    let join = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
+    let actions: Vec<Vec<f64>> =
+        (0..5).map(|i| (0..6).map(|j| ((i * 6 + j) as f64 * 0.37).sin()).collect()).collect();
+    let state = tmp("rollout-state.csv", &format!("{}\n{}\n", join(&qpos), join(&qvel)));
     let lines: Vec<String> = actions.iter().map(|a| join(a)).collect();
     let actions_file = tmp("rollout-actions.csv", &(lines.join("\n") + "\n"));
 
-    let out = rrs_sim(&[
-        "rollout",
-        "--task",
-        "Walker2d",
-        "--state",
-        &state,
-        "--actions",
-        &actions_file,
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out =
+        rrs_sim(&["rollout", "--task", "Walker2d", "--state", &state, "--actions", &actions_file]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     let mut rows = text.lines();
     let header = rows.next().unwrap();
@@ -67,11 +47,7 @@ fn rollout_prints_what_the_library_computes() {
         for v in step.reward_terms {
             expected += &format!(",{v:?}");
         }
-        expected += &format!(
-            ",{},{}",
-            u8::from(step.terminated),
-            u8::from(step.truncated)
-        );
+        expected += &format!(",{},{}", u8::from(step.terminated), u8::from(step.truncated));
         for v in step.observation {
             expected += &format!(",{v:?}");
         }
@@ -110,24 +86,15 @@ fn bad_files_are_clear_errors() {
     let state = tmp("bad-state.csv", "0,1.25,0,0,0,0\n0,0,x,0,0,0\n");
     let out = rrs_sim(&["rollout", "--task", "Hopper", "--state", &state]);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        !out.status.success() && err.contains(":2: \"x\" is not a number"),
-        "{err}"
-    );
+    assert!(!out.status.success() && err.contains(":2: \"x\" is not a number"), "{err}");
 
     let state = tmp("short-state.csv", "0,1.25,0,0,0\n0,0,0,0,0,0\n");
     let out = rrs_sim(&["rollout", "--task", "Hopper", "--state", &state]);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        !out.status.success() && err.contains("qpos has length 5"),
-        "{err}"
-    );
+    assert!(!out.status.success() && err.contains("qpos has length 5"), "{err}");
 
     let actions = tmp("bad-actions.csv", "0,0,0\n0,0\n");
     let out = rrs_sim(&["rollout", "--task", "Hopper", "--actions", &actions]);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        !out.status.success() && err.contains("action 2 has 2 values"),
-        "{err}"
-    );
+    assert!(!out.status.success() && err.contains("action 2 has 2 values"), "{err}");
 }

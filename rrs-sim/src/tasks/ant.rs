@@ -22,16 +22,9 @@ impl Task for Ant {
     const NAME: TaskName = TaskName::Ant;
     const MODEL_FILE: &'static str = "ant.xml";
     const FRAME_SKIP: usize = 5;
-    const RESET_NOISE: ResetNoise = ResetNoise {
-        scale: 0.1,
-        normal_qvel: true,
-    };
-    const REWARD_TERMS: &'static [&'static str] = &[
-        "reward_forward",
-        "reward_ctrl",
-        "reward_contact",
-        "reward_survive",
-    ];
+    const RESET_NOISE: ResetNoise = ResetNoise { scale: 0.1, normal_qvel: true };
+    const REWARD_TERMS: &'static [&'static str] =
+        &["reward_forward", "reward_ctrl", "reward_contact", "reward_survive"];
     const CONTACT_FORCES: bool = true;
 
     fn new(_sim: &Sim) -> Self {
@@ -68,11 +61,6 @@ impl Task for Ant {
     fn observe(&self, sim: &Sim, obs: &mut Vec<f64>) {
         obs.extend_from_slice(&sim.qpos()[2..]);
         obs.extend_from_slice(sim.qvel());
-        obs.extend(
-            sim.data().cfrc_ext()[1..]
-                .iter()
-                .flatten()
-                .map(|v| v.clamp(-1.0, 1.0)),
-        );
+        obs.extend(sim.data().cfrc_ext()[1..].iter().flatten().map(|v| v.clamp(-1.0, 1.0)));
     }
 }

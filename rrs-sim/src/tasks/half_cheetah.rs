@@ -16,10 +16,7 @@ impl Task for HalfCheetah {
     const NAME: TaskName = TaskName::HalfCheetah;
     const MODEL_FILE: &'static str = "half_cheetah.xml";
     const FRAME_SKIP: usize = 5;
-    const RESET_NOISE: ResetNoise = ResetNoise {
-        scale: 0.1,
-        normal_qvel: true,
-    };
+    const RESET_NOISE: ResetNoise = ResetNoise { scale: 0.1, normal_qvel: true };
     const REWARD_TERMS: &'static [&'static str] = &["reward_forward", "reward_ctrl"];
     const CONTACT_FORCES: bool = false;
 

@@ -27,10 +27,7 @@ impl Task for Hopper {
     const NAME: TaskName = TaskName::Hopper;
     const MODEL_FILE: &'static str = "hopper.xml";
     const FRAME_SKIP: usize = 4;
-    const RESET_NOISE: ResetNoise = ResetNoise {
-        scale: 0.005,
-        normal_qvel: false,
-    };
+    const RESET_NOISE: ResetNoise = ResetNoise { scale: 0.005, normal_qvel: false };
     const REWARD_TERMS: &'static [&'static str] =
         &["reward_forward", "reward_ctrl", "reward_survive"];
     const CONTACT_FORCES: bool = false;

@@ -50,22 +50,13 @@ impl Task for Humanoid {
     const NAME: TaskName = TaskName::Humanoid;
     const MODEL_FILE: &'static str = "humanoid.xml";
     const FRAME_SKIP: usize = 5;
-    const RESET_NOISE: ResetNoise = ResetNoise {
-        scale: 0.01,
-        normal_qvel: false,
-    };
-    const REWARD_TERMS: &'static [&'static str] = &[
-        "reward_survive",
-        "reward_forward",
-        "reward_ctrl",
-        "reward_contact",
-    ];
+    const RESET_NOISE: ResetNoise = ResetNoise { scale: 0.01, normal_qvel: false };
+    const REWARD_TERMS: &'static [&'static str] =
+        &["reward_survive", "reward_forward", "reward_ctrl", "reward_contact"];
     const CONTACT_FORCES: bool = true;
 
     fn new(sim: &Sim) -> Self {
-        Humanoid {
-            total_mass: sim.model().body_mass().iter().sum(),
-        }
+        Humanoid { total_mass: sim.model().body_mass().iter().sum() }
     }
 
     fn observation_dim(&self, sim: &Sim) -> usize {

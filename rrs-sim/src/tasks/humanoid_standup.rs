@@ -20,10 +20,7 @@ impl Task for HumanoidStandup {
     const NAME: TaskName = TaskName::HumanoidStandup;
     const MODEL_FILE: &'static str = "humanoidstandup.xml";
     const FRAME_SKIP: usize = 5;
-    const RESET_NOISE: ResetNoise = ResetNoise {
-        scale: 0.01,
-        normal_qvel: false,
-    };
+    const RESET_NOISE: ResetNoise = ResetNoise { scale: 0.01, normal_qvel: false };
     const REWARD_TERMS: &'static [&'static str] =
         &["reward_linup", "reward_quadctrl", "reward_impact"];
     const CONTACT_FORCES: bool = true;

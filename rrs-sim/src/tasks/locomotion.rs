@@ -191,18 +191,10 @@ const INSTABILITY: [(MjtWarning, &str); 3] = [
 /// [`SimError::Length`] or [`SimError::NotFinite`].
 pub fn check_vector(what: &'static str, values: &[f64], len: usize) -> Result<(), SimError> {
     if values.len() != len {
-        return Err(SimError::Length {
-            what,
-            expected: len,
-            got: values.len(),
-        });
+        return Err(SimError::Length { what, expected: len, got: values.len() });
     }
     match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(SimError::NotFinite {
-            what,
-            index,
-            value: values[index],
-        }),
+        Some(index) => Err(SimError::NotFinite { what, index, value: values[index] }),
         None => Ok(()),
     }
 }
@@ -241,11 +233,7 @@ impl<T: Task> LocomotionEnv<T> {
         let task = T::new(&sim);
         let model = sim.model();
         let init_qpos = model.qpos0().to_vec();
-        let bounds = model
-            .actuator_ctrlrange()
-            .iter()
-            .map(|r| (r[0], r[1]))
-            .collect();
+        let bounds = model.actuator_ctrlrange().iter().map(|r| (r[0], r[1])).collect();
         let dim = task.observation_dim(&sim);
         let (nq, nv) = (sim.qpos().len(), sim.qvel().len());
         Ok(Self {

@@ -18,10 +18,7 @@ impl Task for Walker2d {
     const NAME: TaskName = TaskName::Walker2d;
     const MODEL_FILE: &'static str = "walker2d_v5.xml";
     const FRAME_SKIP: usize = 4;
-    const RESET_NOISE: ResetNoise = ResetNoise {
-        scale: 0.005,
-        normal_qvel: false,
-    };
+    const RESET_NOISE: ResetNoise = ResetNoise { scale: 0.005, normal_qvel: false };
     const REWARD_TERMS: &'static [&'static str] =
         &["reward_forward", "reward_ctrl", "reward_survive"];
     const CONTACT_FORCES: bool = false;
