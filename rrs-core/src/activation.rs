@@ -38,34 +38,35 @@ impl Activation {
 
 /// Coefficients of `p(f) ~ 2^-f` on `[0, 1]`, lowest degree first; `max |p - 2^-f| = 1.7e-9`.
 pub(crate) const EXP2_NEG: [f64; 7] = [
-    1.00000000000000000e+00,
-    -6.93147079061846361e-01,
-    2.40224561137463349e-01,
-    -5.54915743611424025e-02,
-    9.58068010836615226e-03,
-    -1.27599209510480390e-03,
-    1.09404272264072058e-04,
+    1.0,
+    -0.6931470790618464,
+    0.24022456113746335,
+    -0.0554915743611424,
+    0.009580680108366152,
+    -0.001275992095104804,
+    0.00010940427226407206,
 ];
 
 /// Coefficients of `q(e) ~ ln(1 + e) / e` on `[0, 1]`, lowest degree first;
 /// `max |e q(e) - ln(1 + e)| = 4.1e-7`.
 pub(crate) const LOG1P_RATIO: [f64; 7] = [
-    1.00000000000000000e+00,
-    -4.99754760314583768e-01,
-    3.29778643191084853e-01,
-    -2.29917496404075133e-01,
-    1.40150402674371177e-01,
-    -5.88892844320773393e-02,
-    1.17799507525958580e-02,
+    1.0,
+    -0.49975476031458377,
+    0.32977864319108485,
+    -0.22991749640407513,
+    0.14015040267437118,
+    -0.05888928443207734,
+    0.011779950752595858,
 ];
 
+/// Evaluates a polynomial at `x` in `[0, 1]` (Horner); partial sums stay within `[-2, 2]`.
 #[inline]
 fn horner<W: Real>(coefficients: &[W; 7], x: W) -> W {
     let mut y = coefficients[6];
     let mut i = 6;
     while i > 0 {
         i -= 1;
-        y = y.sat_mul(x).sat_add(coefficients[i]);
+        y = y.mul_bounded(x).sat_add(coefficients[i]);
     }
     y
 }
@@ -79,12 +80,21 @@ pub fn exp_neg_abs<W: Real>(u: W) -> W {
 }
 
 /// `g(u)` by the rational form, in the working type, without the positivity clamp.
+///
+/// With `e = e^-|u|`, `l = ln(1 + e)` and `s = 1 / (1 + e)`: `g = u - (u e - l) s` for `u >= 0`
+/// (the same as `(u + l) / (1 + e)`, but `s` only multiplies terms below 1, so a reciprocal
+/// good to one LSB keeps the absolute error at one LSB for every `u`), and `g = e l s` for
+/// `u < 0`.
 #[inline]
 fn g_work<W: Real>(u: W) -> W {
     let e = exp_neg_abs(u);
-    let log1p = e.sat_mul(horner(&W::LOG1P_RATIO, e));
-    let numerator = if u >= W::ZERO { u.sat_add(log1p) } else { e.sat_mul(log1p) };
-    numerator.sat_div(W::ONE.sat_add(e))
+    let log1p = e.mul_bounded(horner(&W::LOG1P_RATIO, e));
+    let s = W::ONE.sat_add(e).recip_1_2();
+    if u >= W::ZERO {
+        u.sat_sub(u.sat_mul(e).sat_sub(log1p).mul_bounded(s))
+    } else {
+        e.mul_bounded(log1p).mul_bounded(s)
+    }
 }
 
 /// `g(u) = sigmoid(u) * softplus(u)` without `exp` or `log`: see the module docs.
@@ -117,7 +127,7 @@ pub fn sigmoid_rational<T: Real>(u: T) -> T {
     let w = u.to_work();
     let e = exp_neg_abs(w);
     let numerator = if w >= <T::Work as Real>::ZERO { <T::Work as Real>::ONE } else { e };
-    T::from_work(numerator.sat_div(<T::Work as Real>::ONE.sat_add(e)))
+    T::from_work(numerator.mul_bounded(<T::Work as Real>::ONE.sat_add(e).recip_1_2()))
 }
 
 /// `sigmoid(u)` by the chosen evaluation.
@@ -145,11 +155,23 @@ pub fn sigmoid<T: Real>(u: T, activation: Activation) -> T {
 /// ```
 #[inline]
 pub fn f_alpha<T: Real>(x: T, alpha: T, activation: Activation) -> T {
-    match activation {
-        Activation::Exact => x.sat_mul(alpha).g_exact().sat_div(alpha).max(T::TINY),
-        Activation::Rational => {
-            let a = alpha.to_work();
-            T::from_work(g_work(x.to_work().sat_mul(a)).sat_div(a)).max(T::TINY)
-        }
-    }
+    f_alpha_inv(x, alpha, inverse(alpha), activation)
+}
+
+/// `1 / alpha` in the working type, as [`f_alpha_inv`] takes it.
+#[inline]
+pub fn inverse<T: Real>(alpha: T) -> T::Work {
+    <T::Work as Real>::ONE.sat_div(alpha.to_work())
+}
+
+/// [`f_alpha`] with `1 / alpha` computed beforehand (by [`inverse`]): a multiplication instead
+/// of a division per reward, for the hot path where alpha changes rarely.
+#[inline]
+pub fn f_alpha_inv<T: Real>(x: T, alpha: T, inv_alpha: T::Work, activation: Activation) -> T {
+    let u = x.to_work().sat_mul(alpha.to_work());
+    let g = match activation {
+        Activation::Exact => u.g_exact(),
+        Activation::Rational => g_work(u),
+    };
+    T::from_work(g.sat_mul(inv_alpha)).max(T::TINY)
 }

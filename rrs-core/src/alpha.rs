@@ -14,7 +14,7 @@
 //! `1 / std` saturates at the type's `MAX`, `Xi` is an exact integer sum, and the sigmoid is the
 //! exp-free one of [`activation`](crate::activation).
 
-use crate::activation::{Activation, sigmoid};
+use crate::activation::{Activation, inverse, sigmoid};
 use crate::error::ConfigError;
 use crate::num::Real;
 use crate::stats::sum::Sum;
@@ -41,7 +41,8 @@ pub enum AlphaRule<T> {
 
 impl<T: Real> AlphaRule<T> {
     /// The paper's adaptive rule: window 100_000, bounds 0.5 and 1.0.
-    pub const REFERENCE: Self = Self::Adaptive(Adaptive { window: 100_000, min: T::HALF, max: T::ONE });
+    pub const REFERENCE: Self =
+        Self::Adaptive(Adaptive { window: 100_000, min: T::HALF, max: T::ONE });
 
     /// Checks the parameters.
     ///
@@ -78,16 +79,33 @@ impl<T: Real> AlphaRule<T> {
 
 /// The rule's running state: the current alpha, `Xi` and the step count within the window.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize, T::Sum: serde::Serialize, T::Work: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, T::Sum: serde::Deserialize<'de>, T::Work: serde::Deserialize<'de>"
+    ))
+)]
 pub struct AlphaState<T: Real> {
     alpha: T,
+    /// `1 / alpha`, recomputed when alpha changes, so shaping multiplies instead of dividing.
+    inv_alpha: T::Work,
     xi: T::Sum,
     n: u32,
 }
 
 impl<T: Real> AlphaState<T> {
     /// The state before any step.
-    pub const fn new(rule: &AlphaRule<T>) -> Self {
-        Self { alpha: rule.initial(), xi: <T::Sum as Sum<T>>::ZERO, n: 0 }
+    pub fn new(rule: &AlphaRule<T>) -> Self {
+        let alpha = rule.initial();
+        Self { alpha, inv_alpha: inverse(alpha), xi: <T::Sum as Sum<T>>::ZERO, n: 0 }
+    }
+
+    /// `1 / alpha` in the working type (see [`f_alpha_inv`](crate::activation::f_alpha_inv)).
+    #[inline]
+    pub fn inv_alpha(&self) -> T::Work {
+        self.inv_alpha
     }
 
     /// The current alpha.
@@ -122,6 +140,7 @@ impl<T: Real> AlphaState<T> {
         if self.n >= window {
             let s = sigmoid(self.xi.div_count(window), activation);
             self.alpha = min.sat_add(max.sat_sub(min).sat_mul(s));
+            self.inv_alpha = inverse(self.alpha);
             self.xi = <T::Sum as Sum<T>>::ZERO;
             self.n = 0;
         }

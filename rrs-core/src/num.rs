@@ -93,6 +93,14 @@ pub trait Real: Copy + PartialOrd + core::fmt::Debug + sealed::Sealed + 'static 
     fn to_work(self) -> Self::Work;
     /// Round from the working type to the nearest value (saturating).
     fn from_work(w: Self::Work) -> Self;
+    /// `self * rhs` where the caller guarantees that no saturation can occur (both factors of
+    /// magnitude at most 2 in the activation's polynomials): skips the overflow checks.
+    #[doc(hidden)]
+    fn mul_bounded(self, rhs: Self) -> Self;
+    /// `1 / self` for `self` in `[1, 2]`: in fixed point one 64-bit division instead of the
+    /// general 128-bit one, within one LSB.
+    #[doc(hidden)]
+    fn recip_1_2(self) -> Self;
     /// `sigmoid(u) * softplus(u)` by libm (floats); fixed point falls back to the rational form.
     fn g_exact(self) -> Self;
     /// `1 / (1 + e^-u)` by libm (floats); fixed point falls back to the rational form.
@@ -147,10 +155,8 @@ macro_rules! impl_float {
             const DEFAULT_EPS: Self = 1e-8;
             const HAS_EXACT: bool = true;
             const LOG2_E: Self = core::$t::consts::LOG2_E;
-            const EXP2_NEG: [Self; 7] =
-                const_table!($conv, crate::activation::EXP2_NEG);
-            const LOG1P_RATIO: [Self; 7] =
-                const_table!($conv, crate::activation::LOG1P_RATIO);
+            const EXP2_NEG: [Self; 7] = const_table!($conv, crate::activation::EXP2_NEG);
+            const LOG1P_RATIO: [Self; 7] = const_table!($conv, crate::activation::LOG1P_RATIO);
 
             #[inline]
             fn from_f64(x: f64) -> Self {
@@ -202,6 +208,14 @@ macro_rules! impl_float {
             fn mul_exp2_neg(self, k: u32) -> Self {
                 // Exponents beyond the float's range give 0; clamp so the cast cannot wrap.
                 $scalbn(self, -(k.min(4096) as i32))
+            }
+            #[inline]
+            fn mul_bounded(self, rhs: Self) -> Self {
+                self * rhs
+            }
+            #[inline]
+            fn recip_1_2(self) -> Self {
+                1.0 / self
             }
             #[inline]
             fn to_work(self) -> Self {
@@ -340,6 +354,20 @@ mod fixed_impls {
                 #[inline]
                 fn mul_exp2_neg(self, k: u32) -> Self {
                     if k >= <$bits>::BITS { $t::ZERO } else { $t::from_bits(self.to_bits() >> k) }
+                }
+                #[inline]
+                fn mul_bounded(self, rhs: Self) -> Self {
+                    // |self|, |rhs| <= 2: the product cannot leave the range.
+                    self.wrapping_mul(rhs)
+                }
+                #[inline]
+                fn recip_1_2(self) -> Self {
+                    // self = b / 2^F with b in [2^F, 2^(F+1)]: 1 / self = 2^(2F) / b, as
+                    // (2^(2F) - 1) / b, at most one LSB low; 2F <= 64 for both types.
+                    let b = self.to_bits().max(1) as u64;
+                    let num =
+                        if 2 * $frac == 64 { u64::MAX } else { (1u64 << (2 * $frac).min(63)) - 1 };
+                    $t::from_bits((num / b).min(<$bits>::MAX as u64) as $bits)
                 }
                 #[inline]
                 fn to_work(self) -> $work {

@@ -1,6 +1,6 @@
 //! The shaper: configuration apart from running state; `observe`, `shape`, `shape_batch`.
 
-use crate::activation::{Activation, f_alpha};
+use crate::activation::{Activation, f_alpha_inv, inverse};
 use crate::alpha::{Adaptive, AlphaRule, AlphaState};
 use crate::error::{ConfigError, Error};
 use crate::normalize::{Scale, normalize};
@@ -93,8 +93,14 @@ impl<T: Real> Config<T> {
         if !r.is_finite() {
             return Err(Error::NonFinite);
         }
+        Ok(self.shape_finite(stats, alpha, inverse(alpha), r))
+    }
+
+    /// `shape_with` for a finite reward and a precomputed `1 / alpha`.
+    #[inline]
+    fn shape_finite(&self, stats: &Summary<T>, alpha: T, inv_alpha: T::Work, r: T) -> T {
         let x = normalize(r, stats, self.scale, self.eps);
-        Ok(f_alpha(x, alpha, self.activation))
+        f_alpha_inv(x, alpha, inv_alpha, self.activation)
     }
 }
 
@@ -179,9 +185,17 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// [`Error::NonFinite`] for NaN or an infinity: nothing changes.
     #[inline]
     pub fn observe(&mut self, r: T) -> Result<(), Error> {
+        self.observe_summary(r).map(|_| ())
+    }
+
+    /// `observe`, returning the statistics it computed (computed once per step: in fixed point
+    /// they cost divisions).
+    #[inline]
+    fn observe_summary(&mut self, r: T) -> Result<Summary<T>, Error> {
         self.state.stats.push(r)?;
-        self.state.alpha.step(&self.config.alpha, self.state.stats.std(), self.config.activation);
-        Ok(())
+        let stats = self.state.stats.summary().ok_or(Error::Empty)?;
+        self.state.alpha.step(&self.config.alpha, Some(stats.std), self.config.activation);
+        Ok(stats)
     }
 
     /// Shapes a reward with the current statistics and alpha; changes nothing.
@@ -192,7 +206,16 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     #[inline]
     pub fn shape(&self, r: T) -> Result<T, Error> {
         let stats = self.state.stats.summary().ok_or(Error::Empty)?;
-        self.config.shape_with(&stats, self.state.alpha.alpha(), r)
+        self.shape_summary(&stats, r)
+    }
+
+    #[inline]
+    fn shape_summary(&self, stats: &Summary<T>, r: T) -> Result<T, Error> {
+        if !r.is_finite() {
+            return Err(Error::NonFinite);
+        }
+        let alpha = &self.state.alpha;
+        Ok(self.config.shape_finite(stats, alpha.alpha(), alpha.inv_alpha(), r))
     }
 
     /// Shapes every reward of a slice in place with the current statistics and alpha.
@@ -205,9 +228,9 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
         if !rewards.iter().all(|r| r.is_finite()) {
             return Err(Error::NonFinite);
         }
-        let alpha = self.state.alpha.alpha();
+        let alpha = &self.state.alpha;
         for r in rewards {
-            *r = f_alpha(normalize(*r, &stats, self.config.scale, self.config.eps), alpha, self.config.activation);
+            *r = self.config.shape_finite(&stats, alpha.alpha(), alpha.inv_alpha(), *r);
         }
         Ok(())
     }
@@ -218,8 +241,8 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// [`Error::NonFinite`] for NaN or an infinity: nothing changes.
     #[inline]
     pub fn step(&mut self, r: T) -> Result<T, Error> {
-        self.observe(r)?;
-        self.shape(r)
+        let stats = self.observe_summary(r)?;
+        self.shape_summary(&stats, r)
     }
 
     /// The current alpha.

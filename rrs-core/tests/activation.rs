@@ -5,10 +5,12 @@ mod common;
 
 use common::{reference, tolerance};
 use proptest::prelude::*;
+use rrs_core::Real;
 use rrs_core::activation::{Activation, f_alpha, g, g_rational, sigmoid};
 use rrs_core::fixed::types::{I16F16, I32F32};
-use rrs_core::Real;
 
+// SPEC.md's printed table, to 4 decimals (0.6931 is ln 2 rounded, as printed).
+#[allow(clippy::approx_constant)]
 const SPEC_TABLE: [(f64, [f64; 3]); 5] = [
     (-1.0, [0.3580, 0.1655, 0.0842]),
     (-0.5, [0.5043, 0.2841, 0.1790]),
@@ -22,7 +24,11 @@ fn spec_table_for<T: Real>(activation: Activation, tol: f64) {
     for (x, row) in SPEC_TABLE {
         for (alpha, want) in SPEC_ALPHAS.iter().zip(row) {
             let got = f_alpha(T::from_f64(x), T::from_f64(*alpha), activation).to_f64();
-            assert!((got - want).abs() <= 5e-5 + tol, "{} {activation:?} f_{alpha}({x}) = {got}, SPEC {want}", T::NAME);
+            assert!(
+                (got - want).abs() <= 5e-5 + tol,
+                "{} {activation:?} f_{alpha}({x}) = {got}, SPEC {want}",
+                T::NAME
+            );
         }
     }
 }
@@ -49,8 +55,12 @@ fn value_and_slope_at_zero() {
         let f0 = f_alpha(0.0f64, alpha, Activation::Exact);
         assert!((f0 - std::f64::consts::LN_2 / (2.0 * alpha)).abs() < 1e-15);
         let h = 1e-6;
-        let slope = (f_alpha(h, alpha, Activation::Exact) - f_alpha(-h, alpha, Activation::Exact)) / (2.0 * h);
-        assert!((slope - (1.0 + std::f64::consts::LN_2) / 4.0).abs() < 1e-8, "f'(0) = {slope} for alpha {alpha}");
+        let slope = (f_alpha(h, alpha, Activation::Exact) - f_alpha(-h, alpha, Activation::Exact))
+            / (2.0 * h);
+        assert!(
+            (slope - (1.0 + std::f64::consts::LN_2) / 4.0).abs() < 1e-8,
+            "f'(0) = {slope} for alpha {alpha}"
+        );
     }
 }
 
@@ -68,7 +78,10 @@ fn tails() {
             let f = f_alpha(x, alpha, Activation::Exact);
             let approx = (2.0 * alpha * x).exp() / alpha;
             let gap = (f / approx - 1.0).abs();
-            assert!(f > 0.0 && gap < 1.6 * (alpha * x).exp() + 1e-14, "f_{alpha}({x}) = {f}, approx {approx}");
+            assert!(
+                f > 0.0 && gap < 1.6 * (alpha * x).exp() + 1e-14,
+                "f_{alpha}({x}) = {f}, approx {approx}"
+            );
         }
     }
     // No overflow where the naive f32 form overflows (alpha x > 88), and positive far left.
@@ -113,9 +126,15 @@ fn rational_accuracy_meets_goals() {
         ("f64", rational_accuracy::<f64>(1e-4), tolerance::of::<f64>().g_rational),
         ("f32", rational_accuracy::<f32>(1e-4), tolerance::of::<f32>().g_rational),
         ("I32F32", rational_accuracy::<I32F32>(1e-4), tolerance::of::<I32F32>().g_rational),
-        ("I16F16", rational_accuracy::<I16F16>(1.0 / 65536.0), tolerance::of::<I16F16>().g_rational),
+        (
+            "I16F16",
+            rational_accuracy::<I16F16>(1.0 / 65536.0),
+            tolerance::of::<I16F16>().g_rational,
+        ),
     ] {
-        println!("{name}: rational g on [-40, 40]: max abs error {abs:.3e}, max rel error {rel:.3e}");
+        println!(
+            "{name}: rational g on [-40, 40]: max abs error {abs:.3e}, max rel error {rel:.3e}"
+        );
         assert!(abs <= goal, "{name}: max abs error {abs:e} above goal {goal:e}");
     }
 }
@@ -139,7 +158,11 @@ fn grid_monotone<T: Real>(activation: Activation, lo: f64, hi: f64, step: f64, a
     for i in 1..=n {
         let x = T::from_f64(lo + i as f64 * step);
         let f = f_alpha(x, a, activation);
-        assert!(f >= prev && f > T::ZERO, "{} {activation:?}: f_{alpha} at {x:?} = {f:?} after {prev:?}", T::NAME);
+        assert!(
+            f >= prev && f > T::ZERO,
+            "{} {activation:?}: f_{alpha} at {x:?} = {f:?} after {prev:?}",
+            T::NAME
+        );
         prev = f;
     }
 }
@@ -164,15 +187,27 @@ fn sigmoid_forms_agree() {
         assert!((sigmoid(u, Activation::Exact) - want).abs() < 1e-15);
         assert!((sigmoid(u, Activation::Rational) - want).abs() < 1e-6);
         assert!((sigmoid(u as f32, Activation::Rational) as f64 - want).abs() < 1e-6);
-        assert!((sigmoid(I32F32::from_num(u), Activation::Rational).to_num::<f64>() - want).abs() < 1e-6);
-        assert!((sigmoid(I16F16::from_num(u), Activation::Rational).to_num::<f64>() - want).abs() < 3.0 / 65536.0);
+        assert!(
+            (sigmoid(I32F32::from_num(u), Activation::Rational).to_num::<f64>() - want).abs()
+                < 1e-6
+        );
+        assert!(
+            (sigmoid(I16F16::from_num(u), Activation::Rational).to_num::<f64>() - want).abs()
+                < 3.0 / 65536.0
+        );
     }
 }
 
-fn check_random_pair<T: Real>(a: f64, b: f64, alpha: f64, activation: Activation) -> Result<(), TestCaseError> {
+fn check_random_pair<T: Real>(
+    a: f64,
+    b: f64,
+    alpha: f64,
+    activation: Activation,
+) -> Result<(), TestCaseError> {
     let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
     let al = T::from_f64(alpha);
-    let (flo, fhi) = (f_alpha(T::from_f64(lo), al, activation), f_alpha(T::from_f64(hi), al, activation));
+    let (flo, fhi) =
+        (f_alpha(T::from_f64(lo), al, activation), f_alpha(T::from_f64(hi), al, activation));
     prop_assert!(flo <= fhi, "{}: f({lo}) = {flo:?} > f({hi}) = {fhi:?}", T::NAME);
     prop_assert!(flo > T::ZERO);
     // Accuracy against the reference at the quantized input and alpha.
@@ -180,8 +215,16 @@ fn check_random_pair<T: Real>(a: f64, b: f64, alpha: f64, activation: Activation
     let want = reference::f_alpha(x.to_f64(), al.to_f64());
     let got = f_alpha(x, al, activation).to_f64();
     let tol = tolerance::of::<T>();
-    let bound = if activation == Activation::Exact { 8.0 * tol.unit * (1.0 + want) } else { tol.g_rational / al.to_f64() + 2.0 * tol.unit * (1.0 + want) };
-    prop_assert!((got - want).abs() <= bound, "{}: f_{alpha}({hi}) = {got}, reference {want}", T::NAME);
+    let bound = if activation == Activation::Exact {
+        8.0 * tol.unit * (1.0 + want)
+    } else {
+        tol.g_rational / al.to_f64() + 2.0 * tol.unit * (1.0 + want)
+    };
+    prop_assert!(
+        (got - want).abs() <= bound,
+        "{}: f_{alpha}({hi}) = {got}, reference {want}",
+        T::NAME
+    );
     Ok(())
 }
 

@@ -40,17 +40,25 @@ fn stream_matches<T: Real, S: Statistics<T> + Default>(
     let mut config = Config::<T>::new().with_scale(scale).with_eps(eps).with_activation(activation);
     config = match alpha {
         Alpha::Fixed(a) => config.with_fixed_alpha(T::from_f64(a)),
-        Alpha::Adaptive { window, min, max } => config.with_adaptive_alpha(window, T::from_f64(min), T::from_f64(max)),
+        Alpha::Adaptive { window, min, max } => {
+            config.with_adaptive_alpha(window, T::from_f64(min), T::from_f64(max))
+        }
     };
     let alpha = match alpha {
         Alpha::Fixed(a) => Alpha::Fixed(quantize::<T>(a)),
-        Alpha::Adaptive { window, min, max } => Alpha::Adaptive { window, min: quantize::<T>(min), max: quantize::<T>(max) },
+        Alpha::Adaptive { window, min, max } => {
+            Alpha::Adaptive { window, min: quantize::<T>(min), max: quantize::<T>(max) }
+        }
     };
     let want = reference::stream(&rewards, to_ref(scale), eps.to_f64(), alpha, window);
     let mut shaper = Shaper::<T, S>::new(config).unwrap();
     let magnitude = rewards.iter().fold(1.0f64, |m, r| m.max(r.abs()));
     // Absolute error of statistics and values: one LSB, or float rounding grown over the stream.
-    let u = if tol.fixed { tol.unit } else { tol.unit * magnitude * 16.0 * (rewards.len() as f64).sqrt() };
+    let u = if tol.fixed {
+        tol.unit
+    } else {
+        tol.unit * magnitude * 16.0 * (rewards.len() as f64).sqrt()
+    };
     let act = if activation == Activation::Exact { 8.0 * tol.unit } else { tol.g_rational };
     let (mut xi_err, mut n) = (0.0f64, 0u32);
     for (t, (&r, w)) in rewards.iter().zip(&want).enumerate() {
@@ -64,8 +72,14 @@ fn stream_matches<T: Real, S: Statistics<T> + Default>(
             n += 1;
             if n == window {
                 n = 0;
-                let bound = (max - min) / 4.0 * xi_err / window as f64 + 4.0 * tol.unit + tol.g_rational;
-                prop_assert!((a - w.alpha).abs() <= bound, "{} step {t}: alpha {a} vs {} (bound {bound})", T::NAME, w.alpha);
+                let bound =
+                    (max - min) / 4.0 * xi_err / window as f64 + 4.0 * tol.unit + tol.g_rational;
+                prop_assert!(
+                    (a - w.alpha).abs() <= bound,
+                    "{} step {t}: alpha {a} vs {} (bound {bound})",
+                    T::NAME,
+                    w.alpha
+                );
                 prop_assert!(a > (min + max) / 2.0 - bound && a <= max + bound);
                 xi_err = 0.0;
             }
@@ -74,7 +88,13 @@ fn stream_matches<T: Real, S: Statistics<T> + Default>(
         let dx = (2.0 + w.x.abs()) * u / w.scale + u + w.x.abs() * da / a;
         let bound = 1.1 * dx + act / a + 2.0 * tol.unit * (1.0 + w.shaped) + w.shaped * da / a;
         let got = got.to_f64();
-        prop_assert!((got - w.shaped).abs() <= bound, "{} step {t}: shaped {got} vs {} (x {}, bound {bound})", T::NAME, w.shaped, w.x);
+        prop_assert!(
+            (got - w.shaped).abs() <= bound,
+            "{} step {t}: shaped {got} vs {} (x {}, bound {bound})",
+            T::NAME,
+            w.shaped,
+            w.x
+        );
         prop_assert!(got > 0.0);
     }
     Ok(())
@@ -88,8 +108,20 @@ fn all_types(raw: &[f64], scale: Scale, alpha: Alpha) -> Result<(), TestCaseErro
     stream_matches::<I16F16, RunningStats<I16F16>>(raw, scale, alpha, Activation::Rational, None)?;
     stream_matches::<f64, WindowStats<f64, 16>>(raw, scale, alpha, Activation::Exact, Some(16))?;
     stream_matches::<f32, WindowStats<f32, 16>>(raw, scale, alpha, Activation::Rational, Some(16))?;
-    stream_matches::<I16F16, WindowStats<I16F16, 16>>(raw, scale, alpha, Activation::Rational, Some(16))?;
-    stream_matches::<I32F32, WindowStats<I32F32, 16>>(raw, scale, alpha, Activation::Rational, Some(16))?;
+    stream_matches::<I16F16, WindowStats<I16F16, 16>>(
+        raw,
+        scale,
+        alpha,
+        Activation::Rational,
+        Some(16),
+    )?;
+    stream_matches::<I32F32, WindowStats<I32F32, 16>>(
+        raw,
+        scale,
+        alpha,
+        Activation::Rational,
+        Some(16),
+    )?;
     Ok(())
 }
 
@@ -101,14 +133,21 @@ fn alphas() -> impl Strategy<Value = Alpha> {
     prop_oneof![
         Just(Alpha::Fixed(0.5)),
         Just(Alpha::Fixed(1.0)),
-        (1u32..40, 0.3f64..0.9, 0.0f64..0.6).prop_map(|(window, min, d)| Alpha::Adaptive { window, min, max: min + d }),
+        (1u32..40, 0.3f64..0.9, 0.0f64..0.6).prop_map(|(window, min, d)| Alpha::Adaptive {
+            window,
+            min,
+            max: min + d
+        }),
     ]
 }
 
 /// Reward streams with a spread: the first two rewards differ by at least 2, as the stds the
 /// alpha rule divides by would otherwise round to nothing in fixed point.
 fn streams() -> impl Strategy<Value = Vec<f64>> {
-    (prop::collection::vec(-20.0f64..20.0, 1..200), prop_oneof![Just(1.0f64), Just(5.0), Just(-3.0)])
+    (
+        prop::collection::vec(-20.0f64..20.0, 1..200),
+        prop_oneof![Just(1.0f64), Just(5.0), Just(-3.0)],
+    )
         .prop_map(|(rest, base)| [base - 1.0, base + 1.0].into_iter().chain(rest).collect())
 }
 
@@ -155,7 +194,13 @@ fn adaptive_alpha_stays_in_upper_half_and_follows_spec() {
         assert!(shaper.alpha() > 0.75 && shaper.alpha() <= 1.0);
     }
     // After the first window: the first step had std 0 (adds nothing), the other nine ~4.
-    let want = reference::stream(&[4.0, -4.0, 4.0, -4.0, 4.0, -4.0, 4.0, -4.0, 4.0, -4.0], reference::Scale::Max, 1e-8, Alpha::Adaptive { window: 10, min: 0.5, max: 1.0 }, None);
+    let want = reference::stream(
+        &[4.0, -4.0, 4.0, -4.0, 4.0, -4.0, 4.0, -4.0, 4.0, -4.0],
+        reference::Scale::Max,
+        1e-8,
+        Alpha::Adaptive { window: 10, min: 0.5, max: 1.0 },
+        None,
+    );
     assert!((alphas[9] - want[9].alpha).abs() < 1e-12);
     assert!(alphas[..9].iter().all(|&a| a == 1.0));
     // Late windows: std ~ 4, alpha ~ 0.5 + 0.5 sigmoid(0.25).
@@ -177,7 +222,8 @@ fn zero_std_adds_nothing_and_never_nan() {
     // Shaping with std 0 and scale max: finite.
     assert!(shaper.shape(3.0).unwrap().is_finite());
     let std_shaper = {
-        let mut s = Shaper::<f32>::new(Config::new().with_scale(Scale::Std).with_fixed_alpha(1.0)).unwrap();
+        let mut s =
+            Shaper::<f32>::new(Config::new().with_scale(Scale::Std).with_fixed_alpha(1.0)).unwrap();
         s.observe(2.0).unwrap();
         s
     };
@@ -244,7 +290,10 @@ fn invalid_configs_are_refused() {
         assert!(err.to_string().starts_with("invalid configuration: "));
     }
     let fixed = Config::<I16F16>::new().with_activation(Activation::Exact);
-    assert_eq!(Shaper::<I16F16>::new(fixed).unwrap_err(), Error::InvalidConfig(ConfigError::ExactNeedsFloat));
+    assert_eq!(
+        Shaper::<I16F16>::new(fixed).unwrap_err(),
+        Error::InvalidConfig(ConfigError::ExactNeedsFloat)
+    );
     assert_eq!(Config::<I32F32>::new().activation, Activation::Rational);
     assert_eq!(Config::<f32>::new().activation, Activation::Exact);
 }
@@ -254,9 +303,18 @@ fn state_fits_in_64_bytes() {
     let size = core::mem::size_of::<State<f32, RunningStats<f32>>>();
     println!("size_of State<f32, RunningStats<f32>> = {size} bytes");
     assert!(size <= 64, "{size} bytes");
-    println!("size_of State<I16F16, RunningStats<I16F16>> = {} bytes", core::mem::size_of::<State<I16F16, RunningStats<I16F16>>>());
-    println!("size_of State<I32F32, RunningStats<I32F32>> = {} bytes", core::mem::size_of::<State<I32F32, RunningStats<I32F32>>>());
-    println!("size_of State<f64, RunningStats<f64>> = {} bytes", core::mem::size_of::<State<f64, RunningStats<f64>>>());
+    println!(
+        "size_of State<I16F16, RunningStats<I16F16>> = {} bytes",
+        core::mem::size_of::<State<I16F16, RunningStats<I16F16>>>()
+    );
+    println!(
+        "size_of State<I32F32, RunningStats<I32F32>> = {} bytes",
+        core::mem::size_of::<State<I32F32, RunningStats<I32F32>>>()
+    );
+    println!(
+        "size_of State<f64, RunningStats<f64>> = {} bytes",
+        core::mem::size_of::<State<f64, RunningStats<f64>>>()
+    );
     println!("size_of Config<f32> = {} bytes", core::mem::size_of::<Config<f32>>());
 }
 

@@ -14,7 +14,11 @@ use rrs_core::{Error, Real, RunningStats, Statistics, Summary, WindowStats};
 /// passed through the accumulator since it was last rebuilt (`history`): a float window's
 /// reverse updates carry rounding from evicted values, which the periodic rebuild bounds to the
 /// last `2N` values. Variance error is absolute, in units of that magnitude squared.
-fn check_summary<T: Real>(s: &Summary<T>, xs: &[f64], history: &[f64]) -> Result<(), TestCaseError> {
+fn check_summary<T: Real>(
+    s: &Summary<T>,
+    xs: &[f64],
+    history: &[f64],
+) -> Result<(), TestCaseError> {
     let tol = tolerance::of::<T>();
     let (mean, std, min, max) = reference::stats(xs);
     prop_assert_eq!(s.count, xs.len() as u64);
@@ -25,17 +29,35 @@ fn check_summary<T: Real>(s: &Summary<T>, xs: &[f64], history: &[f64]) -> Result
     if tol.fixed {
         // In LSB, plus the reference's own rounding on large magnitudes.
         let slack = 1e-15 * (max.abs().max(min.abs()) + 1.0) * xs.len() as f64;
-        prop_assert!(mean_err <= tol.mean * tol.unit + slack, "{}: mean {:?} vs {mean} ({} LSB)", T::NAME, s.mean, mean_err / tol.unit);
-        prop_assert!(std_err <= tol.std * tol.unit + slack, "{}: std {:?} vs {std} ({} LSB)", T::NAME, s.std, std_err / tol.unit);
+        prop_assert!(
+            mean_err <= tol.mean * tol.unit + slack,
+            "{}: mean {:?} vs {mean} ({} LSB)",
+            T::NAME,
+            s.mean,
+            mean_err / tol.unit
+        );
+        prop_assert!(
+            std_err <= tol.std * tol.unit + slack,
+            "{}: std {:?} vs {std} ({} LSB)",
+            T::NAME,
+            s.std,
+            std_err / tol.unit
+        );
         // The std rounds down.
         prop_assert!(s.std.to_f64() <= std + slack);
     } else {
         let magnitude = history.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let growth = (history.len() as f64).sqrt().max(1.0);
-        prop_assert!(mean_err <= tol.mean * tol.unit * magnitude * growth, "{}: mean {:?} vs {mean}", T::NAME, s.mean);
+        prop_assert!(
+            mean_err <= tol.mean * tol.unit * magnitude * growth,
+            "{}: mean {:?} vs {mean}",
+            T::NAME,
+            s.mean
+        );
         // Squares below the smallest normal float underflow: the variance's absolute floor.
         let var_err = tol.std * tol.unit * magnitude * magnitude * growth + T::TINY.to_f64();
-        let bound = var_err.sqrt().min(var_err / (2.0 * std).max(1e-300)) + tol.std * tol.unit * std;
+        let bound =
+            var_err.sqrt().min(var_err / (2.0 * std).max(1e-300)) + tol.std * tol.unit * std;
         prop_assert!(std_err <= bound, "{}: std {:?} vs {std}, bound {bound}", T::NAME, s.std);
     }
     prop_assert!(s.min <= s.mean && s.mean <= s.max, "{}: min <= mean <= max broken", T::NAME);
@@ -58,7 +80,11 @@ fn window_matches<T: Real, const N: usize>(raw: &[f64]) -> Result<(), TestCaseEr
     for (i, &x) in xs.iter().enumerate() {
         window.push(T::from_f64(x)).unwrap();
         let contents = &xs[(i + 1).saturating_sub(N)..=i];
-        check_summary(&window.summary().unwrap(), contents, &xs[(i + 1).saturating_sub(2 * N)..=i])?;
+        check_summary(
+            &window.summary().unwrap(),
+            contents,
+            &xs[(i + 1).saturating_sub(2 * N)..=i],
+        )?;
         // The window holds exactly the last N values.
         let mut held: Vec<f64> = window.values().iter().map(|v| v.to_f64()).collect();
         let mut want = contents.to_vec();
@@ -70,7 +96,8 @@ fn window_matches<T: Real, const N: usize>(raw: &[f64]) -> Result<(), TestCaseEr
 }
 
 fn merge_matches<T: Real>(a: &[f64], b: &[f64]) -> Result<(), TestCaseError> {
-    let (mut left, mut right, mut all) = (RunningStats::<T>::new(), RunningStats::<T>::new(), RunningStats::<T>::new());
+    let (mut left, mut right, mut all) =
+        (RunningStats::<T>::new(), RunningStats::<T>::new(), RunningStats::<T>::new());
     for &x in a {
         left.push(T::from_f64(x)).unwrap();
         all.push(T::from_f64(x)).unwrap();
@@ -97,7 +124,10 @@ fn rewards() -> impl Strategy<Value = Vec<f64>> {
     prop_oneof![
         prop::collection::vec(-100.0f64..100.0, 1..300),
         prop::collection::vec(-1.0f64..1.0, 1..300),
-        prop::collection::vec(prop_oneof![Just(0.0), Just(1.0), Just(-1.0), -1000.0f64..1000.0], 1..300),
+        prop::collection::vec(
+            prop_oneof![Just(0.0), Just(1.0), Just(-1.0), -1000.0f64..1000.0],
+            1..300
+        ),
         prop::collection::vec(-5000.0f64..-1.0, 1..100),
     ]
 }
@@ -136,8 +166,8 @@ fn edge_lists<T: Real>() {
     let lists: Vec<Vec<f64>> = vec![
         e.clone(),
         vec![0.0; 50],
-        vec![e[9]; 40],                                                   // all equal
-        (0..60).map(|i| -1.0 - i as f64).collect(),                        // all negative
+        vec![e[9]; 40],                                                 // all equal
+        (0..60).map(|i| -1.0 - i as f64).collect(),                     // all negative
         (0..60).map(|i| if i % 2 == 0 { 3.5 } else { -3.5 }).collect(), // alternating
         vec![T::TINY.to_f64(), 0.0, T::TINY.to_f64()],
     ];

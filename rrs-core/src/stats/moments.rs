@@ -40,10 +40,16 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
     fn variance(&self) -> T;
     /// Population standard deviation.
     fn std(&self) -> T;
+    /// `(mean, std)` together (cheaper than apart in fixed point).
+    #[inline]
+    fn mean_std(&self) -> (T, T) {
+        (self.mean(), self.std())
+    }
 }
 
 /// Welford's running mean and sum of squared deviations.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Welford<T> {
     n: u64,
     mean: T,
@@ -143,6 +149,7 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
 ///   and `std` saturate to the type's `MAX`, and stay there; nothing wraps.
 #[cfg(feature = "fixed")]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ExactMoments<T> {
     n: u64,
     sum: i128,
@@ -161,20 +168,58 @@ impl<T: Fixed> ExactMoments<T> {
         if self.n == 0 {
             return Some(0);
         }
+        self.variance_raw_from(div_rem_euclid(self.sum, self.n))
+    }
+
+    /// [`variance_raw`](Self::variance_raw) given `(m, r) = div_rem_euclid(S, n)`, `n > 0`.
+    fn variance_raw_from(&self, (m, r): (i128, i128)) -> Option<u128> {
         if self.sum_sq == i128::MAX {
             return None;
         }
         let n = i128::from(self.n);
-        let m = self.sum.div_euclid(n);
-        let r = self.sum.rem_euclid(n);
         let d = self
             .sum_sq
             .wrapping_sub(n.wrapping_mul(m.wrapping_mul(m)))
             .wrapping_sub(2i128.wrapping_mul(m).wrapping_mul(r)) as u128;
-        let nu = self.n as u128;
-        let (q, s) = (d / nu, d % nu);
+        let nu = u128::from(self.n);
+        let (q, s) = match u64::try_from(d) {
+            // The common case: 64-bit division is several times faster than 128-bit.
+            Ok(d) => ((d / self.n) as u128, (d % self.n) as u128),
+            Err(_) => (d / nu, d % nu),
+        };
         let r = r as u128;
         Some(if s * nu < r * r { q.saturating_sub(1) } else { q })
+    }
+}
+
+/// `(a.div_euclid(n), a.rem_euclid(n))`, in 64-bit arithmetic whenever `a` fits.
+#[cfg(feature = "fixed")]
+#[inline]
+pub(crate) fn div_rem_euclid(a: i128, n: u64) -> (i128, i128) {
+    match (i64::try_from(a), i64::try_from(n)) {
+        (Ok(a), Ok(n)) => (i128::from(a.div_euclid(n)), i128::from(a.rem_euclid(n))),
+        _ => {
+            let n = i128::from(n);
+            (a.div_euclid(n), a.rem_euclid(n))
+        }
+    }
+}
+
+/// `a / n` rounded to nearest, ties up (`n > 0`).
+#[cfg(feature = "fixed")]
+#[inline]
+pub(crate) fn div_round(a: i128, n: u64) -> i128 {
+    let (q, r) = div_rem_euclid(a, n);
+    if 2 * r >= i128::from(n) { q + 1 } else { q }
+}
+
+/// Integer square root, in 64-bit arithmetic whenever `v` fits.
+#[cfg(feature = "fixed")]
+#[inline]
+fn isqrt(v: u128) -> u128 {
+    match u64::try_from(v) {
+        Ok(v) => u128::from(v.isqrt()),
+        Err(_) => v.isqrt(),
     }
 }
 
@@ -232,7 +277,7 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
         if self.n == 0 {
             return T::ZERO;
         }
-        T::from_raw(crate::stats::sum::div_round(self.sum, i128::from(self.n)))
+        T::from_raw(div_round(self.sum, self.n))
     }
 
     #[inline]
@@ -246,9 +291,27 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
 
     #[inline]
     fn std(&self) -> T {
-        match self.variance_raw() {
-            Some(v) => T::from_raw(v.isqrt() as i128),
-            None => T::MAX,
+        std_of(self.variance_raw())
+    }
+
+    #[inline]
+    fn mean_std(&self) -> (T, T) {
+        if self.n == 0 {
+            return (T::ZERO, T::ZERO);
         }
+        // One division of S by n serves both.
+        let (m, r) = div_rem_euclid(self.sum, self.n);
+        let mean = if 2 * r >= i128::from(self.n) { m + 1 } else { m };
+        (T::from_raw(mean), std_of(self.variance_raw_from((m, r))))
+    }
+}
+
+/// The standard deviation from a raw variance (`MAX` once saturated).
+#[cfg(feature = "fixed")]
+#[inline]
+fn std_of<T: Fixed>(variance_raw: Option<u128>) -> T {
+    match variance_raw {
+        Some(v) => T::from_raw(isqrt(v) as i128),
+        None => T::MAX,
     }
 }

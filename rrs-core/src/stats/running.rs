@@ -76,13 +76,16 @@ impl<T: Real> Statistics<T> for RunningStats<T> {
 
     #[inline]
     fn summary(&self) -> Option<Summary<T>> {
-        (self.count() > 0).then(|| Summary {
-            count: self.count(),
-            // Float rounding may push the mean a hair outside the extremes.
-            mean: self.moments.mean().max(self.min).min(self.max),
-            std: self.moments.std(),
-            min: self.min,
-            max: self.max,
+        (self.count() > 0).then(|| {
+            let (mean, std) = self.moments.mean_std();
+            Summary {
+                count: self.count(),
+                // Float rounding may push the mean a hair outside the extremes.
+                mean: mean.max(self.min).min(self.max),
+                std,
+                min: self.min,
+                max: self.max,
+            }
         })
     }
 

@@ -5,9 +5,9 @@ use core::marker::PhantomData;
 
 use num_traits::Float;
 
-use crate::num::Real;
 #[cfg(feature = "fixed")]
 use crate::num::Fixed;
+use crate::num::Real;
 
 /// A sum of values that can be read back as a mean over a count.
 pub trait Sum<T>: Copy + core::fmt::Debug + PartialEq {
@@ -22,6 +22,7 @@ pub trait Sum<T>: Copy + core::fmt::Debug + PartialEq {
 /// Neumaier-compensated float sum: the error stays at a few ULPs of the result, independent of
 /// the number of terms, where a plain `f32` sum of `10^5` terms loses about three digits.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CompensatedSum<T> {
     sum: T,
     compensation: T,
@@ -54,6 +55,7 @@ impl<T: Float + Real> Sum<T> for CompensatedSum<T> {
 /// of any `I32F32` value.
 #[cfg(feature = "fixed")]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ExactSum<T> {
     raw: i128,
     _t: PhantomData<T>,
@@ -73,15 +75,6 @@ impl<T: Fixed> Sum<T> for ExactSum<T> {
         if n == 0 {
             return T::ZERO;
         }
-        T::from_raw(div_round(self.raw, i128::from(n)))
+        T::from_raw(crate::stats::moments::div_round(self.raw, u64::from(n)))
     }
-}
-
-/// `a / b` rounded to nearest, ties away from zero (`b > 0`).
-#[cfg(feature = "fixed")]
-#[inline]
-pub(crate) fn div_round(a: i128, b: i128) -> i128 {
-    let q = a.div_euclid(b);
-    let r = a.rem_euclid(b);
-    if 2 * r >= b { q + 1 } else { q }
 }

@@ -127,11 +127,12 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
     fn summary(&self) -> Option<Summary<T>> {
         let max = self.value_at(*self.max_queue.front()?);
         let min = self.value_at(*self.min_queue.front()?);
+        let (mean, std) = self.moments.mean_std();
         Some(Summary {
             count: self.count(),
             // Float rounding (reverse updates) may push the mean a hair outside the extremes.
-            mean: self.moments.mean().max(min).min(max),
-            std: self.moments.std(),
+            mean: mean.max(min).min(max),
+            std,
             min,
             max,
         })

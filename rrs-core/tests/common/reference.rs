@@ -55,7 +55,13 @@ pub struct Step {
 
 /// The whole shaper of SPEC.md: observe r_t, then shape r_t; statistics over all rewards or the
 /// last `window` ones.
-pub fn stream(rewards: &[f64], scale: Scale, eps: f64, alpha: Alpha, window: Option<usize>) -> Vec<Step> {
+pub fn stream(
+    rewards: &[f64],
+    scale: Scale,
+    eps: f64,
+    alpha: Alpha,
+    window: Option<usize>,
+) -> Vec<Step> {
     let mut out = Vec::with_capacity(rewards.len());
     let (mut a, mut xi, mut n) = (
         match alpha {

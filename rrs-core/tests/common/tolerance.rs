@@ -20,12 +20,28 @@ pub struct Tolerance {
 
 pub fn of<T: Real>() -> Tolerance {
     match T::NAME {
-        "f64" => Tolerance { unit: f64::EPSILON, mean: 64.0, std: 64.0, g_rational: 1e-6, fixed: false },
-        "f32" => Tolerance { unit: f32::EPSILON as f64, mean: 64.0, std: 64.0, g_rational: 1e-5, fixed: false },
+        "f64" => {
+            Tolerance { unit: f64::EPSILON, mean: 64.0, std: 64.0, g_rational: 1e-6, fixed: false }
+        }
+        "f32" => Tolerance {
+            unit: f32::EPSILON as f64,
+            mean: 64.0,
+            std: 64.0,
+            g_rational: 1e-5,
+            fixed: false,
+        },
         // Mean rounds to nearest (0.5 LSB), std rounds down (< 1 LSB); the margin covers the
         // reference's own f64 rounding of large sums.
-        "I32F32" => Tolerance { unit: 2f64.powi(-32), mean: 0.6, std: 1.1, g_rational: 1e-5, fixed: true },
-        "I16F16" => Tolerance { unit: 2f64.powi(-16), mean: 0.51, std: 1.01, g_rational: 2.0 * 2f64.powi(-16), fixed: true },
+        "I32F32" => {
+            Tolerance { unit: 2f64.powi(-32), mean: 0.6, std: 1.1, g_rational: 1e-5, fixed: true }
+        }
+        "I16F16" => Tolerance {
+            unit: 2f64.powi(-16),
+            mean: 0.51,
+            std: 1.01,
+            g_rational: 2.0 * 2f64.powi(-16),
+            fixed: true,
+        },
         other => panic!("no tolerance for {other}"),
     }
 }

@@ -1,0 +1,1 @@
+//! Workspace-level integration tests of the rrs crates; the tests live in `tests/`.
