@@ -30,6 +30,13 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
     fn push(&mut self, x: T);
     /// Removes a sample that was pushed before.
     fn pop(&mut self, x: T);
+    /// Replaces a sample that was pushed before by a new one (a full window's step): the same
+    /// as `pop(old)` then `push(new)`.
+    #[inline]
+    fn replace(&mut self, old: T, new: T) {
+        self.pop(old);
+        self.push(new);
+    }
     /// Adds all samples of `other`.
     fn merge(&mut self, other: &Self);
     /// The accumulator of exactly these samples, computed as accurately as the type allows.
@@ -83,6 +90,18 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
         let d = x - self.mean;
         self.mean = self.mean - d / T::from_count(self.n);
         self.m2 = self.m2 - d * (x - self.mean);
+    }
+
+    #[inline]
+    fn replace(&mut self, old: T, new: T) {
+        // At constant n: one division instead of two, and no intermediate n - 1 state.
+        if self.n == 0 {
+            self.push(new);
+            return;
+        }
+        let mean = self.mean + (new - old) / T::from_count(self.n);
+        self.m2 = self.m2 + (new - old) * ((new - mean) + (old - self.mean));
+        self.mean = mean;
     }
 
     fn merge(&mut self, other: &Self) {

@@ -87,16 +87,16 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
             return Err(Error::NonFinite);
         }
         let pos = self.head as u32;
-        if self.len == N {
+        let evicted = if self.len == N {
             // Evict the oldest reward, which sits where the new one goes.
-            let old = self.ring[self.head];
-            self.moments.pop(old);
             self.max_queue.pop_front_if(|p| *p == pos);
             self.min_queue.pop_front_if(|p| *p == pos);
             self.evictions_since_rebuild += 1;
+            Some(self.ring[self.head])
         } else {
             self.len += 1;
-        }
+            None
+        };
         self.ring[self.head] = x;
         self.head = if self.head + 1 == N { 0 } else { self.head + 1 };
 
@@ -110,11 +110,13 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
         let _ = self.max_queue.push_back(pos);
         let _ = self.min_queue.push_back(pos);
 
-        if <T::Moments as Moments<T>>::DRIFTS && self.evictions_since_rebuild >= N {
-            self.moments = <T::Moments as Moments<T>>::of_slice(&self.ring);
-            self.evictions_since_rebuild = 0;
-        } else {
-            self.moments.push(x);
+        match evicted {
+            Some(_) if <T::Moments as Moments<T>>::DRIFTS && self.evictions_since_rebuild >= N => {
+                self.moments = <T::Moments as Moments<T>>::of_slice(&self.ring);
+                self.evictions_since_rebuild = 0;
+            }
+            Some(old) => self.moments.replace(old, x),
+            None => self.moments.push(x),
         }
         Ok(())
     }
