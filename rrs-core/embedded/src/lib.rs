@@ -143,11 +143,7 @@ impl Drop for HostFile {
 
 /// Ends the QEMU run with a pass (`true`) or fail exit code.
 pub fn exit(pass: bool) -> ! {
-    debug::exit(if pass {
-        debug::EXIT_SUCCESS
-    } else {
-        debug::EXIT_FAILURE
-    });
+    debug::exit(if pass { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
     // Only reached without a debugger or semihosting host.
     loop {
         cortex_m::asm::nop();

@@ -63,12 +63,7 @@ enum Kind {
 }
 
 impl Kind {
-    const ALL: [Kind; 4] = [
-        Kind::I16F16,
-        Kind::I32F32,
-        Kind::F32Rational,
-        Kind::F32Exact,
-    ];
+    const ALL: [Kind; 4] = [Kind::I16F16, Kind::I32F32, Kind::F32Rational, Kind::F32Exact];
     fn code(self) -> u32 {
         self as u32
     }
@@ -172,11 +167,9 @@ fn expect<T: Raw>(
     let eps = T::DEFAULT_EPS;
     let alpha = match case.alpha {
         Alpha::Fixed(a) => Alpha::Fixed(quantize::<T>(a)),
-        Alpha::Adaptive { window, min, max } => Alpha::Adaptive {
-            window,
-            min: quantize::<T>(min),
-            max: quantize::<T>(max),
-        },
+        Alpha::Adaptive { window, min, max } => {
+            Alpha::Adaptive { window, min: quantize::<T>(min), max: quantize::<T>(max) }
+        }
     };
     let window = match case.stats {
         Stats::Running => None,
@@ -189,11 +182,7 @@ fn expect<T: Raw>(
     } else {
         tol.unit * magnitude * 16.0 * (rewards.len() as f64).sqrt()
     };
-    let act = if matches!(activation, Activation::Exact) {
-        8.0 * tol.unit
-    } else {
-        tol.g_rational
-    };
+    let act = if matches!(activation, Activation::Exact) { 8.0 * tol.unit } else { tol.g_rational };
 
     let (scale, (mode, win, a, b)) = (
         match case.scale {
@@ -210,16 +199,7 @@ fn expect<T: Raw>(
         Stats::Running => 0u32,
         Stats::Window => 1,
     };
-    for w in [
-        MAGIC,
-        kind.code(),
-        scale,
-        stats,
-        mode,
-        win,
-        rewards.len() as u32,
-        0,
-    ] {
+    for w in [MAGIC, kind.code(), scale, stats, mode, win, rewards.len() as u32, 0] {
         input.extend_from_slice(&w.to_le_bytes());
     }
     for v in [T::from_f64(a), T::from_f64(b), eps] {
@@ -250,13 +230,7 @@ fn expect<T: Raw>(
         }
         steps.push((w.shaped, bound, w.alpha, da));
     }
-    Expected {
-        kind,
-        case: index,
-        steps,
-        unit: tol.unit,
-        fixed: tol.fixed,
-    }
+    Expected { kind, case: index, steps, unit: tol.unit, fixed: tol.fixed }
 }
 
 /// The streams: seeded synthetic ones and the recorded locomotion trace.
@@ -264,17 +238,12 @@ fn cases(trace: &Path) -> Result<Vec<Case>, String> {
     let text = std::fs::read_to_string(trace)
         .map_err(|e| format!("cannot read {}: {e}", trace.display()))?;
     let (mut cheetah, mut hopper) = (Vec::new(), Vec::new());
-    for line in text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with("task,"))
-    {
+    for line in text.lines().filter(|l| !l.starts_with('#') && !l.starts_with("task,")) {
         let cells: Vec<&str> = line.split(',').collect();
         let [task, _, _, reward] = cells[..] else {
             return Err(format!("bad trace line {line:?}"));
         };
-        let r: f64 = reward
-            .parse()
-            .map_err(|_| format!("bad reward in {line:?}"))?;
+        let r: f64 = reward.parse().map_err(|_| format!("bad reward in {line:?}"))?;
         match task {
             "HalfCheetah" => cheetah.push(r),
             "Hopper" => hopper.push(r),
@@ -289,17 +258,11 @@ fn cases(trace: &Path) -> Result<Vec<Case>, String> {
     let negative: Vec<f64> = (0..1000).map(|_| -(2.0 + rng.normal()).abs()).collect();
     // Wide magnitudes, with the edge values of the core's tests mixed in.
     let mut wide: Vec<f64> = (0..600).map(|_| -100.0 + 400.0 * rng.uniform()).collect();
-    for (i, e) in [0.0, 1e-6, -1e-6, 1e-3, 123.456, -987.25, 0.0, 1.0, -1.0]
-        .into_iter()
-        .enumerate()
+    for (i, e) in [0.0, 1e-6, -1e-6, 1e-3, 123.456, -987.25, 0.0, 1.0, -1.0].into_iter().enumerate()
     {
         wide[37 * i + 5] = e;
     }
-    let adaptive = |window| Alpha::Adaptive {
-        window,
-        min: 0.5,
-        max: 1.0,
-    };
+    let adaptive = |window| Alpha::Adaptive { window, min: 0.5, max: 1.0 };
     Ok(vec![
         Case {
             name: "seeded normal(0.8, 0.5), adaptive alpha w=100, all-time stats, scale max".into(),
@@ -361,12 +324,7 @@ fn qemu_args(target: &str) -> Result<[&'static str; 4], String> {
 fn run_qemu(target: &str, elf: &Path, dir: &Path) -> Result<bool, String> {
     let mut child = Command::new("qemu-system-arm")
         .args(qemu_args(target)?)
-        .args([
-            "-nographic",
-            "-semihosting-config",
-            "enable=on,target=native",
-            "-kernel",
-        ])
+        .args(["-nographic", "-semihosting-config", "enable=on,target=native", "-kernel"])
         .arg(elf)
         .current_dir(dir)
         .stdin(Stdio::null())
@@ -413,14 +371,8 @@ fn check(e: &Expected, out: &[u8], pos: &mut usize) -> Outcome {
         alpha_err: 0.0,
         message,
     };
-    let word = |p: usize| {
-        out.get(p..p + 4)
-            .map(|b| u32::from_le_bytes(b.try_into().unwrap()))
-    };
-    let dword = |p: usize| {
-        out.get(p..p + 8)
-            .map(|b| u64::from_le_bytes(b.try_into().unwrap()))
-    };
+    let word = |p: usize| out.get(p..p + 4).map(|b| u32::from_le_bytes(b.try_into().unwrap()));
+    let dword = |p: usize| out.get(p..p + 8).map(|b| u64::from_le_bytes(b.try_into().unwrap()));
     if word(*pos) != Some(MAGIC)
         || word(*pos + 4) != Some(e.case as u32)
         || word(*pos + 8) != Some(e.steps.len() as u32)
@@ -526,11 +478,8 @@ fn run() -> Result<bool, String> {
         for e in &expected {
             let o = check(e, &out, &mut pos);
             let name = &cases[e.case % cases.len()].name;
-            let lsb = if e.fixed {
-                format!(" ({:.2} LSB)", o.max_err / e.unit)
-            } else {
-                String::new()
-            };
+            let lsb =
+                if e.fixed { format!(" ({:.2} LSB)", o.max_err / e.unit) } else { String::new() };
             if o.pass {
                 passed += 1;
                 println!(

@@ -17,10 +17,7 @@ type Rrs = Shaper<f32>;
 /// One stream step: observe the reward, then shape it (0 on an error, which cannot happen here).
 #[inline(never)]
 fn step(shaper: &mut Rrs, r: f32) -> f32 {
-    shaper
-        .observe(r)
-        .and_then(|()| shaper.shape(r))
-        .unwrap_or(0.0)
+    shaper.observe(r).and_then(|()| shaper.shape(r)).unwrap_or(0.0)
 }
 
 #[entry]
@@ -30,9 +27,7 @@ fn main() -> ! {
     // The paper's adaptive alpha in [0.5, 1], with a window of 100 steps so that the counted
     // run includes alpha updates.
     let Ok(mut shaper) = Rrs::new(
-        Config::new()
-            .with_adaptive_alpha(100, 0.5, 1.0)
-            .with_activation(Activation::Exact),
+        Config::new().with_adaptive_alpha(100, 0.5, 1.0).with_activation(Activation::Exact),
     ) else {
         exit(false)
     };

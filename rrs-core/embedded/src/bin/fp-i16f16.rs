@@ -18,10 +18,7 @@ type Rrs = Shaper<I16F16>;
 /// One stream step: observe the reward, then shape it (0 on an error, which cannot happen here).
 #[inline(never)]
 fn step(shaper: &mut Rrs, r: I16F16) -> I16F16 {
-    shaper
-        .observe(r)
-        .and_then(|()| shaper.shape(r))
-        .unwrap_or(I16F16::ZERO)
+    shaper.observe(r).and_then(|()| shaper.shape(r)).unwrap_or(I16F16::ZERO)
 }
 
 #[entry]

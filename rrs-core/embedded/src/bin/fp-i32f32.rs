@@ -18,10 +18,7 @@ type Rrs = Shaper<I32F32>;
 /// One stream step: observe the reward, then shape it (0 on an error, which cannot happen here).
 #[inline(never)]
 fn step(shaper: &mut Rrs, r: I32F32) -> I32F32 {
-    shaper
-        .observe(r)
-        .and_then(|()| shaper.shape(r))
-        .unwrap_or(I32F32::ZERO)
+    shaper.observe(r).and_then(|()| shaper.shape(r)).unwrap_or(I32F32::ZERO)
 }
 
 #[entry]

@@ -72,10 +72,8 @@ fn run<T: Raw, S: Statistics<T> + Default>(
     output: &mut HostFile,
 ) -> bool {
     let [a, b, eps] = case.params.map(T::from_raw);
-    let config = Config::<T>::new()
-        .with_scale(case.scale)
-        .with_eps(eps)
-        .with_activation(activation);
+    let config =
+        Config::<T>::new().with_scale(case.scale).with_eps(eps).with_activation(activation);
     let config = if case.adaptive {
         config.with_adaptive_alpha(case.window, a, b)
     } else {
@@ -103,10 +101,7 @@ fn run<T: Raw, S: Statistics<T> + Default>(
                 Err(_) => (T::ZERO, STATUS_ERROR),
             };
             pass &= status == STATUS_OK;
-            for (j, v) in [y.to_raw(), shaper.alpha().to_raw(), status]
-                .into_iter()
-                .enumerate()
-            {
+            for (j, v) in [y.to_raw(), shaper.alpha().to_raw(), status].into_iter().enumerate() {
                 outbuf[24 * i + 8 * j..24 * i + 8 * j + 8].copy_from_slice(&v.to_le_bytes());
             }
         }
@@ -133,10 +128,9 @@ fn dispatch<T: Raw>(
 
 #[entry]
 fn main() -> ! {
-    let (Some(mut input), Some(mut output)) = (
-        HostFile::open_read(b"rrs-in.bin\0"),
-        HostFile::create(b"rrs-out.bin\0"),
-    ) else {
+    let (Some(mut input), Some(mut output)) =
+        (HostFile::open_read(b"rrs-in.bin\0"), HostFile::create(b"rrs-out.bin\0"))
+    else {
         exit(false)
     };
     let mut pass = true;
