@@ -12,23 +12,15 @@ use crate::stats::Summary;
 impl Format for Error {
     fn format(&self, f: Formatter<'_>) {
         match self {
-            Self::NonFinite => write!(f, "reward is NaN or infinite"),
-            Self::Empty => write!(f, "no reward statistics yet"),
-            Self::InvalidConfig(e) => write!(f, "invalid configuration: {}", e),
+            Self::InvalidConfig(e) => write!(f, "{=str}: {}", self.message(), e),
+            _ => write!(f, "{=str}", self.message()),
         }
     }
 }
 
 impl Format for ConfigError {
     fn format(&self, f: Formatter<'_>) {
-        let what = match self {
-            Self::AlphaNotPositive => "alpha must be finite and > 0",
-            Self::AlphaBoundsReversed => "alpha_min must not exceed alpha_max",
-            Self::ZeroWindow => "the adaptive-alpha window must be at least 1",
-            Self::EpsNotPositive => "eps must be finite and > 0",
-            Self::ExactNeedsFloat => "the exact activation needs f32 or f64",
-        };
-        write!(f, "{=str}", what)
+        write!(f, "{=str}", self.message())
     }
 }
 

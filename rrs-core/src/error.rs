@@ -33,22 +33,39 @@ pub enum ConfigError {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NonFinite => f.write_str("reward is NaN or infinite"),
-            Self::Empty => f.write_str("no reward statistics yet: observe a reward before shaping"),
-            Self::InvalidConfig(e) => write!(f, "invalid configuration: {e}"),
+            Self::InvalidConfig(e) => write!(f, "{}: {e}", self.message()),
+            _ => f.write_str(self.message()),
+        }
+    }
+}
+
+impl ConfigError {
+    /// What is wrong, in one line (also the `Display` text).
+    pub const fn message(&self) -> &'static str {
+        match self {
+            Self::AlphaNotPositive => "alpha must be finite and > 0",
+            Self::AlphaBoundsReversed => "alpha_min must not exceed alpha_max",
+            Self::ZeroWindow => "the adaptive-alpha window must be at least 1",
+            Self::EpsNotPositive => "eps must be finite and > 0",
+            Self::ExactNeedsFloat => "the exact activation needs f32 or f64; use Rational",
+        }
+    }
+}
+
+impl Error {
+    /// What went wrong, in one line, without the configuration detail.
+    pub const fn message(&self) -> &'static str {
+        match self {
+            Self::NonFinite => "reward is NaN or infinite",
+            Self::Empty => "no reward statistics yet: observe a reward before shaping",
+            Self::InvalidConfig(_) => "invalid configuration",
         }
     }
 }
 
 impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::AlphaNotPositive => "alpha must be finite and > 0",
-            Self::AlphaBoundsReversed => "alpha_min must not exceed alpha_max",
-            Self::ZeroWindow => "the adaptive-alpha window must be at least 1",
-            Self::EpsNotPositive => "eps must be finite and > 0",
-            Self::ExactNeedsFloat => "the exact activation needs f32 or f64; use Rational",
-        })
+        f.write_str(self.message())
     }
 }
 
