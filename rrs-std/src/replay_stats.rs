@@ -1,0 +1,562 @@
+//! Exact reward statistics of a replay buffer's current contents, with eviction.
+//!
+//! [`ReplayStats`] owns a ring of the last `capacity` rewards (the replay buffer's reward field)
+//! and keeps their count, mean, population standard deviation (ddof 0), minimum and maximum up
+//! to date in amortized O(1) per push:
+//!
+//! * minimum and maximum: fronts of two monotonic deques of ring positions, exact;
+//! * mean and standard deviation, floats: [`ShiftedSums`], compensated `f64` sums of `r - K` and
+//!   `(r - K)^2` around a shift `K`; the term removed on eviction is bit-identical to the term
+//!   added on insertion, so only the summation's rounding remains, which the compensation keeps
+//!   at the level of `f64` round-off of the result. For drift control the sums are rebuilt from
+//!   the ring by a two-pass sum (shift `K` = the mean) every `capacity` pushes, and sooner when
+//!   the contents have moved so far from `K`, relative to their spread, that cancellation would
+//!   cost precision (`|mean - K| > 1024 std`); such an early rebuild waits until `len / 16`
+//!   pushes have passed since the last one, so the cost stays O(1) amortized (at most 16 reward
+//!   reads per push) and the variance is accurate to about `1e-10` relative otherwise;
+//! * mean and standard deviation, fixed point: `rrs-core`'s exact integer sums
+//!   ([`ExactMoments`]), exact under eviction.
+//!
+//! NaN and infinite rewards are refused with [`Error::NonFinite`] and change nothing.
+
+use std::collections::VecDeque;
+use std::fmt::Debug;
+
+use rrs_core::fixed::types::{I16F16, I32F32};
+use rrs_core::stats::moments::{ExactMoments, Moments};
+use rrs_core::{Error, Real, Statistics, Summary};
+
+use crate::error::ReplayError;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+mod sealed {
+    pub trait Sealed {}
+}
+
+/// A reward type [`ReplayStats`] can hold: `f32`, `f64`, `I16F16`, `I32F32`.
+pub trait Reward: Real + Serialize + DeserializeOwned + sealed::Sealed {
+    /// The count/mean/variance accumulator: [`ShiftedSums`] for floats, [`ExactMoments`] for
+    /// fixed point.
+    type Acc: Accumulator<Self>;
+}
+
+/// Count, mean and population variance of a multiset of rewards that supports exact removal
+/// of a reward added before.
+pub trait Accumulator<T>: Clone + Debug + PartialEq + Serialize + DeserializeOwned {
+    /// Whether removals can leave rounding behind, so that the owner rebuilds now and then.
+    const DRIFTS: bool;
+    /// No rewards.
+    fn empty() -> Self;
+    /// The accumulator of exactly these rewards, as accurately as the type allows.
+    fn of_slice(values: &[T]) -> Self;
+    /// Number of rewards.
+    fn count(&self) -> u64;
+    /// Adds a reward.
+    fn push(&mut self, x: T);
+    /// Removes a reward that was pushed before.
+    fn pop(&mut self, x: T);
+    /// Arithmetic mean (0 when empty).
+    fn mean(&self) -> T;
+    /// Population standard deviation (0 when empty).
+    fn std(&self) -> T;
+    /// Whether the accumulator has become inaccurate for its current contents and should be
+    /// rebuilt from them (never, unless [`DRIFTS`](Self::DRIFTS)).
+    fn ill_conditioned(&self) -> bool {
+        false
+    }
+}
+
+/// A Neumaier-compensated `f64` sum: `hi + lo` carries about twice `f64`'s precision.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Compensated {
+    hi: f64,
+    lo: f64,
+}
+
+impl Compensated {
+    #[inline]
+    fn add(&mut self, x: f64) {
+        let t = self.hi + x;
+        if self.hi.abs() >= x.abs() {
+            self.lo += (self.hi - t) + x;
+        } else {
+            self.lo += (x - t) + self.hi;
+        }
+        self.hi = t;
+    }
+
+    #[inline]
+    fn value(self) -> f64 {
+        self.hi + self.lo
+    }
+}
+
+/// Float statistics kept as compensated `f64` sums of `d = r - K` and `d^2` around a shift `K`
+/// (the first reward, or the mean at the last rebuild), so that a mean far from 0 costs no
+/// precision in the variance.
+///
+/// `variance = S2 / n - (S1 / n)^2`, clamped at 0; `mean = K + S1 / n`. Each removal subtracts
+/// the very `d` and `d^2` that the insertion added, so the only error is the sums' rounding.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShiftedSums {
+    n: u64,
+    shift: f64,
+    s1: Compensated,
+    s2: Compensated,
+}
+
+impl ShiftedSums {
+    /// No rewards.
+    pub const EMPTY: Self = Self {
+        n: 0,
+        shift: 0.0,
+        s1: Compensated { hi: 0.0, lo: 0.0 },
+        s2: Compensated { hi: 0.0, lo: 0.0 },
+    };
+
+    /// Adds a value.
+    #[inline]
+    pub fn push_f64(&mut self, x: f64) {
+        if self.n == 0 {
+            *self = Self { shift: x, ..Self::EMPTY };
+        }
+        let d = x - self.shift;
+        self.n += 1;
+        self.s1.add(d);
+        self.s2.add(d * d);
+    }
+
+    /// Removes a value pushed before.
+    #[inline]
+    pub fn pop_f64(&mut self, x: f64) {
+        if self.n <= 1 {
+            *self = Self::EMPTY;
+            return;
+        }
+        let d = x - self.shift;
+        self.n -= 1;
+        self.s1.add(-d);
+        self.s2.add(-(d * d));
+    }
+
+    /// Two passes: the mean (compensated), then sums around it.
+    pub fn of_values(values: impl Iterator<Item = f64> + Clone) -> Self {
+        let mut sum = Compensated::default();
+        let mut n = 0u64;
+        for x in values.clone() {
+            sum.add(x);
+            n += 1;
+        }
+        if n == 0 {
+            return Self::EMPTY;
+        }
+        let shift = sum.value() / n as f64;
+        let mut acc = Self { n: 0, shift, ..Self::EMPTY };
+        for x in values {
+            let d = x - shift;
+            acc.n += 1;
+            acc.s1.add(d);
+            acc.s2.add(d * d);
+        }
+        acc
+    }
+
+    /// Number of values.
+    pub fn count(&self) -> u64 {
+        self.n
+    }
+
+    /// Mean in `f64` (0 when empty).
+    #[inline]
+    pub fn mean_f64(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        self.shift + self.s1.value() / self.n as f64
+    }
+
+    /// Whether the shift is so far from the mean, relative to the spread, that cancellation in
+    /// `S2 / n - (S1 / n)^2` costs precision: `|mean - K| > 1024 std` (the variance then carries
+    /// a relative error of about `2^20` `f64` ULPs, `2e-10`; beyond that it grows).
+    #[inline]
+    pub fn ill_conditioned(&self) -> bool {
+        if self.n == 0 {
+            return false;
+        }
+        let m1 = self.s1.value() / self.n as f64;
+        m1 * m1 > 1_048_576.0 * self.variance_f64()
+    }
+
+    /// Population variance in `f64` (0 when empty).
+    #[inline]
+    pub fn variance_f64(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        let n = self.n as f64;
+        let m1 = self.s1.value() / n;
+        (self.s2.value() / n - m1 * m1).max(0.0)
+    }
+}
+
+macro_rules! impl_float_reward {
+    ($($t:ty),*) => {$(
+        impl sealed::Sealed for $t {}
+        impl Reward for $t {
+            type Acc = ShiftedSums;
+        }
+        impl Accumulator<$t> for ShiftedSums {
+            const DRIFTS: bool = true;
+            fn empty() -> Self {
+                Self::EMPTY
+            }
+            fn of_slice(values: &[$t]) -> Self {
+                Self::of_values(values.iter().map(|&x| f64::from(x)))
+            }
+            fn count(&self) -> u64 {
+                self.n
+            }
+            #[inline]
+            fn push(&mut self, x: $t) {
+                self.push_f64(f64::from(x));
+            }
+            #[inline]
+            fn pop(&mut self, x: $t) {
+                self.pop_f64(f64::from(x));
+            }
+            #[inline]
+            fn mean(&self) -> $t {
+                self.mean_f64() as $t
+            }
+            #[inline]
+            fn std(&self) -> $t {
+                self.variance_f64().sqrt() as $t
+            }
+            #[inline]
+            fn ill_conditioned(&self) -> bool {
+                ShiftedSums::ill_conditioned(self)
+            }
+        }
+    )*};
+}
+
+impl_float_reward!(f32, f64);
+
+macro_rules! impl_fixed_reward {
+    ($($t:ty),*) => {$(
+        impl sealed::Sealed for $t {}
+        impl Reward for $t {
+            type Acc = ExactMoments<$t>;
+        }
+        impl Accumulator<$t> for ExactMoments<$t> {
+            const DRIFTS: bool = false;
+            fn empty() -> Self {
+                <Self as Moments<$t>>::EMPTY
+            }
+            fn of_slice(values: &[$t]) -> Self {
+                <Self as Moments<$t>>::of_slice(values)
+            }
+            fn count(&self) -> u64 {
+                Moments::count(self)
+            }
+            #[inline]
+            fn push(&mut self, x: $t) {
+                Moments::push(self, x);
+            }
+            #[inline]
+            fn pop(&mut self, x: $t) {
+                Moments::pop(self, x);
+            }
+            #[inline]
+            fn mean(&self) -> $t {
+                Moments::mean(self)
+            }
+            #[inline]
+            fn std(&self) -> $t {
+                Moments::std(self)
+            }
+        }
+    )*};
+}
+
+impl_fixed_reward!(I16F16, I32F32);
+
+/// The exact statistics of the last `capacity` rewards, with the rewards themselves in a ring.
+///
+/// Memory: `capacity * (size_of::<T>() + 8)` bytes at most (ring and two deques of `u32`
+/// positions), allocated at construction but touched only as rewards arrive, so a capacity of
+/// `10^6` costs nothing up front.
+///
+/// # Examples
+/// ```
+/// use rrs_core::Statistics;
+/// use rrs_std::ReplayStats;
+///
+/// let mut stats = ReplayStats::<f32>::new(3).unwrap();
+/// for r in [10.0, 1.0, 2.0, 3.0] {
+///     stats.push(r).unwrap();
+/// }
+/// let s = stats.summary().unwrap(); // 10.0 was evicted
+/// assert_eq!((s.count, s.min, s.max, s.mean), (3, 1.0, 3.0, 2.0));
+/// assert!(stats.push(f32::NAN).is_err());
+/// assert_eq!(stats.len(), 3);
+/// ```
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(into = "Parts<T>", try_from = "Parts<T>")]
+#[serde(bound(serialize = "T: Reward", deserialize = "T: Reward"))]
+pub struct ReplayStats<T: Reward> {
+    ring: Vec<T>,
+    capacity: usize,
+    /// Position the next reward goes to (the oldest reward once full).
+    head: usize,
+    acc: T::Acc,
+    since_rebuild: usize,
+    /// Positions whose rewards strictly decrease from front to back: the front is the maximum.
+    max_queue: VecDeque<u32>,
+    /// Positions whose rewards strictly increase from front to back: the front is the minimum.
+    min_queue: VecDeque<u32>,
+}
+
+/// What a checkpoint stores of [`ReplayStats`]: the deques are a function of the ring and are
+/// rebuilt on load; the float accumulator is not (it carries its rounding history), so it is
+/// stored to resume bit-identically.
+#[derive(Serialize, Deserialize)]
+#[serde(bound(serialize = "T: Reward", deserialize = "T: Reward"))]
+struct Parts<T: Reward> {
+    capacity: u64,
+    head: u64,
+    ring: Vec<T>,
+    acc: T::Acc,
+    since_rebuild: u64,
+}
+
+impl<T: Reward> From<ReplayStats<T>> for Parts<T> {
+    fn from(s: ReplayStats<T>) -> Self {
+        Self {
+            capacity: s.capacity as u64,
+            head: s.head as u64,
+            ring: s.ring,
+            acc: s.acc,
+            since_rebuild: s.since_rebuild as u64,
+        }
+    }
+}
+
+impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
+    type Error = String;
+
+    fn try_from(p: Parts<T>) -> Result<Self, String> {
+        let capacity = usize::try_from(p.capacity).map_err(|_| "capacity too large")?;
+        if capacity == 0 || capacity > u32::MAX as usize {
+            return Err(format!("reward statistics: capacity {capacity} out of range"));
+        }
+        let head = usize::try_from(p.head).map_err(|_| "head out of range")?;
+        let len = p.ring.len();
+        let consistent = len <= capacity
+            && head < capacity
+            && (len == capacity || head == len)
+            && p.acc.count() == len as u64
+            && p.ring.iter().all(|r| r.is_finite());
+        if !consistent {
+            return Err("reward statistics: inconsistent ring, head and counts".into());
+        }
+        let mut stats = Self::new(capacity).map_err(|e| e.to_string())?;
+        stats.ring = p.ring;
+        stats.head = head;
+        stats.acc = p.acc;
+        stats.since_rebuild = usize::try_from(p.since_rebuild).unwrap_or(usize::MAX);
+        stats.rebuild_queues();
+        Ok(stats)
+    }
+}
+
+impl<T: Reward> ReplayStats<T> {
+    /// Empty statistics over at most `capacity` rewards.
+    ///
+    /// # Errors
+    /// [`ReplayError::InvalidCapacity`] when `capacity` is 0 or above `u32::MAX` (positions are
+    /// kept as `u32`).
+    pub fn new(capacity: usize) -> Result<Self, ReplayError> {
+        if capacity == 0 || capacity > u32::MAX as usize {
+            return Err(ReplayError::InvalidCapacity { capacity });
+        }
+        Ok(Self {
+            ring: Vec::with_capacity(capacity),
+            capacity,
+            head: 0,
+            acc: T::Acc::empty(),
+            since_rebuild: 0,
+            max_queue: VecDeque::with_capacity(capacity),
+            min_queue: VecDeque::with_capacity(capacity),
+        })
+    }
+
+    /// The largest number of rewards kept.
+    #[inline]
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// Number of rewards kept now.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.ring.len()
+    }
+
+    /// `true` before the first reward.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.ring.is_empty()
+    }
+
+    /// `true` once `capacity` rewards are kept (every push then evicts the oldest).
+    #[inline]
+    pub fn is_full(&self) -> bool {
+        self.ring.len() == self.capacity
+    }
+
+    /// The position in the ring the next reward goes to (the oldest reward's, once full).
+    #[inline]
+    pub fn head(&self) -> usize {
+        self.head
+    }
+
+    /// The rewards by ring position (not in arrival order once the ring has wrapped).
+    #[inline]
+    pub fn values(&self) -> &[T] {
+        &self.ring
+    }
+
+    /// The reward at a ring position.
+    ///
+    /// # Panics
+    /// When `position >= len()`.
+    #[inline]
+    pub fn get(&self, position: usize) -> T {
+        self.ring[position]
+    }
+
+    /// The rewards in arrival order, oldest first.
+    pub fn iter_oldest_first(&self) -> impl Iterator<Item = T> + '_ {
+        let split = if self.is_full() { self.head } else { 0 };
+        self.ring[split..].iter().chain(&self.ring[..split]).copied()
+    }
+
+    /// The mean/variance accumulator.
+    pub fn accumulator(&self) -> &T::Acc {
+        &self.acc
+    }
+
+    #[inline]
+    fn at(&self, position: u32) -> T {
+        self.ring[position as usize]
+    }
+
+    fn rebuild_queues(&mut self) {
+        let positions: Vec<u32> = if self.is_full() {
+            (self.head..self.capacity).chain(0..self.head).map(|p| p as u32).collect()
+        } else {
+            (0..self.ring.len()).map(|p| p as u32).collect()
+        };
+        self.max_queue.clear();
+        self.min_queue.clear();
+        for p in positions {
+            self.enqueue(p);
+        }
+    }
+
+    #[inline]
+    fn enqueue(&mut self, position: u32) {
+        let x = self.at(position);
+        while self.max_queue.back().is_some_and(|&p| self.at(p) <= x) {
+            self.max_queue.pop_back();
+        }
+        while self.min_queue.back().is_some_and(|&p| self.at(p) >= x) {
+            self.min_queue.pop_back();
+        }
+        self.max_queue.push_back(position);
+        self.min_queue.push_back(position);
+    }
+}
+
+impl<T: Reward> Statistics<T> for ReplayStats<T> {
+    #[inline]
+    fn push(&mut self, x: T) -> Result<(), Error> {
+        if !x.is_finite() {
+            return Err(Error::NonFinite);
+        }
+        let pos = self.head;
+        if self.ring.len() == self.capacity {
+            let old = self.ring[pos];
+            self.acc.pop(old);
+            let p = pos as u32;
+            if self.max_queue.front() == Some(&p) {
+                self.max_queue.pop_front();
+            }
+            if self.min_queue.front() == Some(&p) {
+                self.min_queue.pop_front();
+            }
+            self.ring[pos] = x;
+        } else {
+            self.ring.push(x);
+        }
+        self.head = if pos + 1 == self.capacity { 0 } else { pos + 1 };
+        self.enqueue(pos as u32);
+        self.acc.push(x);
+        if T::Acc::DRIFTS {
+            self.since_rebuild += 1;
+            let periodic = self.since_rebuild >= self.capacity;
+            let early = self.since_rebuild * 16 >= self.ring.len() && self.acc.ill_conditioned();
+            if periodic || early {
+                self.acc = T::Acc::of_slice(&self.ring);
+                self.since_rebuild = 0;
+            }
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn count(&self) -> u64 {
+        self.ring.len() as u64
+    }
+
+    #[inline]
+    fn summary(&self) -> Option<Summary<T>> {
+        let max = self.at(*self.max_queue.front()?);
+        let min = self.at(*self.min_queue.front()?);
+        Some(Summary {
+            count: self.count(),
+            // Rounding may put the mean a hair outside the extremes.
+            mean: self.acc.mean().max(min).min(max),
+            std: self.acc.std(),
+            min,
+            max,
+        })
+    }
+
+    #[inline]
+    fn std(&self) -> Option<T> {
+        (!self.ring.is_empty()).then(|| self.acc.std())
+    }
+
+    fn clear(&mut self) {
+        self.ring.clear();
+        self.head = 0;
+        self.acc = T::Acc::empty();
+        self.since_rebuild = 0;
+        self.max_queue.clear();
+        self.min_queue.clear();
+    }
+}
+
+impl<T: Reward> PartialEq for ReplayStats<T> {
+    /// Same capacity, same rewards in the same ring positions, same accumulator state.
+    fn eq(&self, other: &Self) -> bool {
+        self.capacity == other.capacity
+            && self.head == other.head
+            && self.since_rebuild == other.since_rebuild
+            && self.acc == other.acc
+            && self.ring == other.ring
+    }
+}
