@@ -11,6 +11,8 @@ pub mod normalize;
 pub mod num;
 mod shaper;
 pub mod stats;
+#[cfg(feature = "fixed")]
+mod wide;
 
 pub use activation::{Activation, f_alpha};
 pub use alpha::{Adaptive, AlphaRule, AlphaState};

@@ -323,7 +323,16 @@ mod fixed_impls {
                 }
                 #[inline]
                 fn sat_mul(self, rhs: Self) -> Self {
-                    self.saturating_mul(rhs)
+                    if <$bits>::BITS == 64 {
+                        // Same operation, out of line on 32-bit targets (code size).
+                        let p = crate::wide::sat_mul_i32f32(
+                            self.to_bits() as i64,
+                            rhs.to_bits() as i64,
+                        );
+                        $t::from_bits(p as $bits)
+                    } else {
+                        self.saturating_mul(rhs)
+                    }
                 }
                 #[inline]
                 fn sat_div(self, rhs: Self) -> Self {
@@ -335,6 +344,14 @@ mod fixed_impls {
                         } else {
                             $t::ZERO
                         }
+                    } else if <$bits>::BITS == 64 {
+                        // Without the `fixed` crate's 128-bit division (large on 32-bit
+                        // cores): same result, see `wide::sat_div_frac`.
+                        $t::from_bits(crate::wide::sat_div_frac(
+                            self.to_bits() as i64,
+                            rhs.to_bits() as i64,
+                            $frac,
+                        ) as $bits)
                     } else {
                         self.saturating_div(rhs)
                     }
@@ -358,7 +375,15 @@ mod fixed_impls {
                 #[inline]
                 fn mul_bounded(self, rhs: Self) -> Self {
                     // |self|, |rhs| <= 2: the product cannot leave the range.
-                    self.wrapping_mul(rhs)
+                    if <$bits>::BITS == 64 {
+                        let p = crate::wide::wrapping_mul_i32f32(
+                            self.to_bits() as i64,
+                            rhs.to_bits() as i64,
+                        );
+                        $t::from_bits(p as $bits)
+                    } else {
+                        self.wrapping_mul(rhs)
+                    }
                 }
                 #[inline]
                 fn recip_1_2(self) -> Self {

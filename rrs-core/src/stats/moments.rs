@@ -204,7 +204,10 @@ impl<T: Fixed> ExactMoments<T> {
         let (q, s) = match u64::try_from(d) {
             // The common case: 64-bit division is several times faster than 128-bit.
             Ok(d) => ((d / self.n) as u128, (d % self.n) as u128),
-            Err(_) => (d / nu, d % nu),
+            Err(_) => {
+                let (q, s) = crate::wide::div_rem(d, self.n);
+                (q, u128::from(s))
+            }
         };
         let r = r as u128;
         Some(if s * nu < r * r { q.saturating_sub(1) } else { q })
@@ -217,9 +220,10 @@ impl<T: Fixed> ExactMoments<T> {
 pub(crate) fn div_rem_euclid(a: i128, n: u64) -> (i128, i128) {
     match (i64::try_from(a), i64::try_from(n)) {
         (Ok(a), Ok(n)) => (i128::from(a.div_euclid(n)), i128::from(a.rem_euclid(n))),
+        // 128 by 64 bits, without the compiler's u128 division (large on 32-bit cores).
         _ => {
-            let n = i128::from(n);
-            (a.div_euclid(n), a.rem_euclid(n))
+            let (q, r) = crate::wide::div_rem_euclid(a, n);
+            (q, i128::from(r))
         }
     }
 }
@@ -238,7 +242,8 @@ pub(crate) fn div_round(a: i128, n: u64) -> i128 {
 fn isqrt(v: u128) -> u128 {
     match u64::try_from(v) {
         Ok(v) => u128::from(v.isqrt()),
-        Err(_) => v.isqrt(),
+        // Without the compiler's u128 root (large on 32-bit cores); equal results.
+        Err(_) => crate::wide::isqrt(v),
     }
 }
 

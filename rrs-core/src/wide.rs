@@ -1,0 +1,223 @@
+//! 128-bit by 64-bit division, the only wide division the fixed-point code needs.
+//!
+//! Every divisor in the crate fits in 64 bits (a sample count, or a raw `I32F32`), so a
+//! general `u128 / u128` is never needed. On 32-bit cores without a 128-bit divide, the
+//! compiler's `u128` division is a large routine that LTO copies into each caller (about 1-2 KiB
+//! of Cortex-M0 code per site); this one is two `u64` divisions and a few multiplications, kept
+//! out of line so that it exists once. Results are bit-identical to `u128` division (tested
+//! below against it).
+
+/// `(num / den, num % den)` for `den > 0` (panics on division by zero, like `/`).
+#[inline(never)]
+pub(crate) fn div_rem(num: u128, den: u64) -> (u128, u64) {
+    let hi = (num >> 64) as u64;
+    let lo = num as u64;
+    let (q_hi, r) = (hi / den, hi % den);
+    let (q_lo, r) = div_2by1(r, lo, den);
+    ((u128::from(q_hi) << 64) | u128::from(q_lo), r)
+}
+
+/// `(u1 * 2^64 + u0) / v` and the remainder, for `u1 < v` (so the quotient fits in 64 bits):
+/// Knuth's algorithm D with 32-bit digits (Hacker's Delight, 2nd ed., `divlu`).
+#[inline]
+fn div_2by1(u1: u64, u0: u64, v: u64) -> (u64, u64) {
+    const B: u64 = 1 << 32;
+    debug_assert!(u1 < v);
+    let s = v.leading_zeros();
+    let v = v << s;
+    let (vn1, vn0) = (v >> 32, v & (B - 1));
+    let un32 = if s == 0 { u1 } else { (u1 << s) | (u0 >> (64 - s)) };
+    let un10 = u0 << s;
+    let (un1, un0) = (un10 >> 32, un10 & (B - 1));
+
+    let digit = |un: u64, low: u64| -> u64 {
+        let mut q = un / vn1;
+        let mut rhat = un - q * vn1;
+        // At most two corrections; `q < B` is checked first, so `q * vn0` cannot overflow.
+        while q >= B || q * vn0 > (rhat << 32) + low {
+            q -= 1;
+            rhat += vn1;
+            if rhat >= B {
+                break;
+            }
+        }
+        q
+    };
+    let q1 = digit(un32, un1);
+    let un21 = (un32 << 32).wrapping_add(un1).wrapping_sub(q1.wrapping_mul(v));
+    let q0 = digit(un21, un0);
+    let r = (un21 << 32).wrapping_add(un0).wrapping_sub(q0.wrapping_mul(v)) >> s;
+    ((q1 << 32) | q0, r)
+}
+
+/// `a.div_euclid(b)` and `a.rem_euclid(b)` for `b > 0`.
+#[inline]
+pub(crate) fn div_rem_euclid(a: i128, b: u64) -> (i128, u64) {
+    let (q, r) = div_rem(a.unsigned_abs(), b);
+    if a >= 0 {
+        (q as i128, r)
+    } else if r == 0 {
+        ((q as i128).wrapping_neg(), 0)
+    } else {
+        ((q as i128).wrapping_neg() - 1, b - r)
+    }
+}
+
+/// `(a * 2^frac) / b` truncated towards zero and saturated to `i64`, with
+/// [`Real::sat_div`](crate::Real::sat_div)'s convention for `b = 0`: the fixed-point division
+/// of raw values with `frac` fractional bits (`frac < 64`), equal to the `fixed` crate's
+/// `saturating_div` without its 128-bit division.
+#[inline]
+pub(crate) fn sat_div_frac(a: i64, b: i64, frac: u32) -> i64 {
+    if b == 0 {
+        return match a {
+            0 => 0,
+            a if a > 0 => i64::MAX,
+            _ => i64::MIN,
+        };
+    }
+    let (q, _) = div_rem(u128::from(a.unsigned_abs()) << frac, b.unsigned_abs());
+    if (a < 0) == (b < 0) {
+        if q > i64::MAX as u128 { i64::MAX } else { q as i64 }
+    } else if q > 1u128 << 63 {
+        i64::MIN
+    } else {
+        (q as i64).wrapping_neg()
+    }
+}
+
+/// `floor(sqrt(v))` for `v >= 2^64` (smaller values take `u64::isqrt`), without the compiler's
+/// `u128` square root and division: Newton's iteration `x <- (x + v / x) / 2` from an upper
+/// bound, whose divisions are 128 by 64 bits since `sqrt(v) < 2^64`. It decreases
+/// monotonically to the floor of the root and stops there.
+#[inline(never)]
+pub(crate) fn isqrt(v: u128) -> u128 {
+    if let Ok(v) = u64::try_from(v) {
+        return u128::from(v.isqrt());
+    }
+    // Upper bound: with v = w 4^k, w < 2^64, sqrt(v) < (isqrt(w) + 1) 2^k.
+    let k = (128 - v.leading_zeros()).saturating_sub(62).div_ceil(2);
+    let w = (v >> (2 * k)) as u64;
+    let mut x = (u128::from(w.isqrt()) + 1) << k;
+    // sqrt(v) < 2^64: clamp so that the divisor fits in 64 bits.
+    x = x.min(u128::from(u64::MAX));
+    loop {
+        let (q, _) = div_rem(v, x as u64);
+        let y = (x + q) >> 1;
+        if y >= x {
+            return x;
+        }
+        x = y;
+    }
+}
+
+/// `I32F32` saturating multiplication, kept out of line on 32-bit targets: there the
+/// 64 x 64 -> 128-bit product is a few dozen instructions that inlining would copy into every
+/// polynomial step (the activation has a dozen); on 64-bit hosts it stays inline.
+#[cfg_attr(target_pointer_width = "32", inline(never))]
+#[cfg_attr(not(target_pointer_width = "32"), inline)]
+pub(crate) fn sat_mul_i32f32(a: i64, b: i64) -> i64 {
+    use fixed::types::I32F32;
+    I32F32::from_bits(a).saturating_mul(I32F32::from_bits(b)).to_bits()
+}
+
+/// `I32F32` wrapping multiplication, out of line on 32-bit targets like [`sat_mul_i32f32`].
+#[cfg_attr(target_pointer_width = "32", inline(never))]
+#[cfg_attr(not(target_pointer_width = "32"), inline)]
+pub(crate) fn wrapping_mul_i32f32(a: i64, b: i64) -> i64 {
+    use fixed::types::I32F32;
+    I32F32::from_bits(a).wrapping_mul(I32F32::from_bits(b)).to_bits()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn edge_u64() -> impl Strategy<Value = u64> {
+        prop_oneof![
+            Just(1u64),
+            Just(2),
+            Just(3),
+            Just(u64::MAX),
+            Just(u64::MAX - 1),
+            Just(1 << 32),
+            Just((1 << 32) - 1),
+            Just((1 << 32) + 1),
+            Just(1 << 63),
+            1u64..1 << 16,
+            1u64..1 << 33,
+            1u64..,
+        ]
+    }
+
+    fn edge_u128() -> impl Strategy<Value = u128> {
+        prop_oneof![
+            Just(0u128),
+            Just(u128::MAX),
+            Just(u128::from(u64::MAX)),
+            Just(1u128 << 64),
+            Just((1u128 << 127) - 1),
+            any::<u64>().prop_map(u128::from),
+            any::<u128>(),
+            (any::<u64>(), 0u32..64).prop_map(|(x, s)| u128::from(x) << s),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        #[test]
+        fn div_rem_equals_u128_division(num in edge_u128(), den in edge_u64()) {
+            prop_assert_eq!(div_rem(num, den), (num / u128::from(den), (num % u128::from(den)) as u64));
+        }
+
+        #[test]
+        fn div_rem_euclid_equals_i128(a in any::<i128>().prop_filter("fits", |a| *a > i128::MIN), b in edge_u64()) {
+            let bi = i128::from(b);
+            prop_assert_eq!(div_rem_euclid(a, b), (a.div_euclid(bi), a.rem_euclid(bi) as u64));
+        }
+
+        #[test]
+        fn sat_div_frac_equals_fixed(a in any::<i64>(), b in any::<i64>(), small in -1i64 << 40..1 << 40) {
+            use fixed::types::I32F32;
+            for (a, b) in [(a, b), (small, b), (a, small), (small, small >> 20)] {
+                let want = if b == 0 {
+                    match a { 0 => 0, a if a > 0 => i64::MAX, _ => i64::MIN }
+                } else {
+                    I32F32::from_bits(a).saturating_div(I32F32::from_bits(b)).to_bits()
+                };
+                prop_assert_eq!(sat_div_frac(a, b, 32), want, "{} / {}", a, b);
+            }
+        }
+    }
+
+    #[test]
+    fn isqrt_equals_u128_isqrt() {
+        let mut v: u128 = 0x9e37_79b9_7f4a_7c15_f39c_c060_5ced_c834;
+        for _ in 0..20_000 {
+            v ^= v << 13;
+            v ^= v >> 7;
+            v ^= v << 17;
+            for x in [v, v >> (v as u32 % 120), u128::MAX, 1 << 64, (1 << 64) - 1, (1 << 64) + 1] {
+                assert_eq!(isqrt(x), x.isqrt(), "{x}");
+                let r = x.isqrt();
+                if r > 0 && r * r == x {
+                    assert_eq!(isqrt(x - 1), r - 1);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn div_rem_edges() {
+        for &den in &[1u64, 2, 3, 7, (1 << 32) - 1, 1 << 32, (1 << 32) + 1, u64::MAX] {
+            for &num in &[0u128, 1, u128::MAX, u128::MAX - 1, 1 << 64, (1 << 64) - 1, 1 << 96] {
+                assert_eq!(
+                    div_rem(num, den),
+                    (num / u128::from(den), (num % u128::from(den)) as u64)
+                );
+            }
+        }
+    }
+}
