@@ -492,8 +492,9 @@ fn run() -> Result<bool, String> {
                 );
                 let _ = writeln!(
                     table,
-                    "| {target} | {} | {name} | {} | {:.2e}{lsb} | {:.2e} | {:.3} | {:.2e} |",
+                    "| {target} | {} | {} | {} | {:.2e}{lsb} | {:.2e} | {:.3} | {:.2e} |",
                     e.kind.name(),
+                    name.replace('|', "\\|"),
                     e.steps.len(),
                     o.max_err,
                     o.mean_err,
