@@ -60,7 +60,34 @@ fn bench_one<T: Real, S: Statistics<T> + Default + Clone>(
     group.finish();
 }
 
+/// `Config::shape_batch_with` on a batch of 256, the learner's per-update shaping.
+fn bench_batch<T: Real>(c: &mut Criterion, label: &str, activation: Activation) {
+    let rs: Vec<T> = rewards().into_iter().map(T::from_f64).collect();
+    let mut stats = RunningStats::<T>::new();
+    for &r in &rs {
+        stats.push(r).unwrap();
+    }
+    let summary = stats.summary().unwrap();
+    let config = Config::<T>::new().with_activation(activation);
+    let alpha = T::from_f64(0.8);
+    let mut batch: Vec<T> = rs[..256].to_vec();
+    let mut group = c.benchmark_group("shape_batch/256");
+    group.throughput(Throughput::Elements(256));
+    group.warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    group.bench_function(BenchmarkId::from_parameter(label), |b| {
+        b.iter(|| {
+            batch.copy_from_slice(&rs[..256]);
+            config.shape_batch_with(black_box(&summary), alpha, black_box(&mut batch)).unwrap();
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_batch::<f32>(c, "f32 exact", Activation::Exact);
+    bench_batch::<f32>(c, "f32 rational", Activation::Rational);
+    bench_batch::<f64>(c, "f64 rational", Activation::Rational);
+    bench_batch::<I16F16>(c, "I16F16", Activation::Rational);
     bench_one::<f32, RunningStats<f32>>(c, "running", "f32 exact", Activation::Exact);
     bench_one::<f32, RunningStats<f32>>(c, "running", "f32 rational", Activation::Rational);
     bench_one::<f64, RunningStats<f64>>(c, "running", "f64 exact", Activation::Exact);

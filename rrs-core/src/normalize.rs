@@ -37,5 +37,11 @@ impl Scale {
 /// `x = (r - mean_D) / scale_D` (saturating in fixed point).
 #[inline]
 pub fn normalize<T: Real>(r: T, stats: &Summary<T>, scale: Scale, eps: T) -> T {
-    r.sat_sub(stats.mean).sat_div(scale.of(stats, eps))
+    normalize_with(r, stats.mean, scale.of(stats, eps))
+}
+
+/// `x = (r - mean) / scale` with `scale` from [`Scale::of`] computed beforehand (batches).
+#[inline]
+pub fn normalize_with<T: Real>(r: T, mean: T, scale: T) -> T {
+    r.sat_sub(mean).sat_div(scale)
 }

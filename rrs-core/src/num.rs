@@ -132,7 +132,7 @@ macro_rules! const_table {
 }
 
 macro_rules! impl_float {
-    ($t:ident, $scalbn:path, $conv:ident) => {
+    ($t:ident, $ubits:ty, $bias:expr, $mantissa:expr, $conv:ident) => {
         /// Compile-time conversion of a coefficient.
         const fn $conv(x: f64) -> $t {
             x as $t
@@ -206,8 +206,10 @@ macro_rules! impl_float {
             }
             #[inline]
             fn mul_exp2_neg(self, k: u32) -> Self {
-                // Exponents beyond the float's range give 0; clamp so the cast cannot wrap.
-                $scalbn(self, -(k.min(4096) as i32))
+                // 2^-k built from its exponent bits (0 below the smallest normal): branch-free,
+                // no libm call, so batch loops over it vectorize.
+                let k = k.min($bias) as $ubits;
+                self * $t::from_bits(($bias - k) << $mantissa)
             }
             #[inline]
             fn mul_bounded(self, rhs: Self) -> Self {
@@ -245,8 +247,8 @@ macro_rules! impl_float {
 
 use num_traits::float::FloatCore;
 
-impl_float!(f32, libm::scalbnf, f32_const);
-impl_float!(f64, libm::scalbn, f64_const);
+impl_float!(f32, u32, 127, 23, f32_const);
+impl_float!(f64, u64, 1023, 52, f64_const);
 
 #[cfg(feature = "fixed")]
 mod fixed_impls {

@@ -3,7 +3,7 @@
 use crate::activation::{Activation, f_alpha_inv, inverse};
 use crate::alpha::{Adaptive, AlphaRule, AlphaState};
 use crate::error::{ConfigError, Error};
-use crate::normalize::{Scale, normalize};
+use crate::normalize::{Scale, normalize, normalize_with};
 use crate::num::Real;
 use crate::stats::{RunningStats, Statistics, Summary};
 
@@ -94,6 +94,60 @@ impl<T: Real> Config<T> {
             return Err(Error::NonFinite);
         }
         Ok(self.shape_finite(stats, alpha, inverse(alpha), r))
+    }
+
+    /// Shapes a batch in place with given statistics and alpha, like [`shape_with`] for each
+    /// reward, but with the scale and `1 / alpha` computed once: with the rational activation in
+    /// floats the loop has no branch and no call, and vectorizes.
+    ///
+    /// [`shape_with`]: Self::shape_with
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] if any reward is NaN or infinite; the slice is then left untouched.
+    pub fn shape_batch_with(
+        &self,
+        stats: &Summary<T>,
+        alpha: T,
+        rewards: &mut [T],
+    ) -> Result<(), Error> {
+        self.shape_batch_inv(stats, alpha, inverse(alpha), rewards)
+    }
+
+    fn shape_batch_inv(
+        &self,
+        stats: &Summary<T>,
+        alpha: T,
+        inv_alpha: T::Work,
+        rewards: &mut [T],
+    ) -> Result<(), Error> {
+        if !rewards.iter().all(|r| r.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        let (mean, scale) = (stats.mean, self.scale.of(stats, self.eps));
+        match self.activation {
+            // One loop per activation, so the branch is not inside the loop.
+            Activation::Exact => {
+                for r in rewards {
+                    *r = f_alpha_inv(
+                        r.sat_sub(mean).sat_div(scale),
+                        alpha,
+                        inv_alpha,
+                        Activation::Exact,
+                    );
+                }
+            }
+            Activation::Rational => {
+                for r in rewards {
+                    *r = f_alpha_inv(
+                        r.sat_sub(mean).sat_div(scale),
+                        alpha,
+                        inv_alpha,
+                        Activation::Rational,
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 
     /// `shape_with` for a finite reward and a precomputed `1 / alpha`.
@@ -225,14 +279,8 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// observation; in both cases the slice is left untouched.
     pub fn shape_batch(&self, rewards: &mut [T]) -> Result<(), Error> {
         let stats = self.state.stats.summary().ok_or(Error::Empty)?;
-        if !rewards.iter().all(|r| r.is_finite()) {
-            return Err(Error::NonFinite);
-        }
         let alpha = &self.state.alpha;
-        for r in rewards {
-            *r = self.config.shape_finite(&stats, alpha.alpha(), alpha.inv_alpha(), *r);
-        }
-        Ok(())
+        self.config.shape_batch_inv(&stats, alpha.alpha(), alpha.inv_alpha(), rewards)
     }
 
     /// One stream step: observe `r`, then shape it.

@@ -9,7 +9,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rrs_core::Statistics;
+use rrs_core::{Activation, Scale, Statistics};
 use rrs_std::{Batch, BatchShaper, ReplayBuffer, ReplayStats, Variant};
 
 const CAPACITY: usize = 1_000_000;
@@ -68,18 +68,22 @@ fn stats_per_step(c: &mut Criterion) {
         })
     });
 
-    let mut shaper = BatchShaper::<f32>::new(Variant::RRS_AUTO).unwrap();
     let sampled: Vec<f32> = (0..BATCH).map(|_| source.next()).collect();
     let mut batch = sampled.clone();
-    group.bench_function("o1_push_alpha_step_and_shape_256", |b| {
-        b.iter(|| {
-            stats.push(source.next()).unwrap();
-            shaper.step(&stats);
-            batch.copy_from_slice(&sampled);
-            shaper.shape_batch(&stats, black_box(&mut batch)).unwrap();
-            black_box(batch[0])
-        })
-    });
+    for (label, activation) in [("exact", Activation::Exact), ("rational", Activation::Rational)] {
+        let mut shaper =
+            BatchShaper::<f32>::with_options(Variant::RRS_AUTO, Scale::Max, 1e-8, activation)
+                .unwrap();
+        group.bench_function(format!("o1_push_alpha_step_and_shape_256_{label}"), |b| {
+            b.iter(|| {
+                stats.push(source.next()).unwrap();
+                shaper.step(&stats);
+                batch.copy_from_slice(&sampled);
+                shaper.shape_batch(&stats, black_box(&mut batch)).unwrap();
+                black_box(batch[0])
+            })
+        });
+    }
     group.finish();
 }
 

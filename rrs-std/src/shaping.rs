@@ -203,6 +203,11 @@ impl<T: Real> BatchShaper<T> {
             return Err(Error::NonFinite);
         }
         let config = self.config();
+        if let Some(alpha) = self.alpha() {
+            // RRS: the core's batch kernel (scale and 1/alpha once; vectorizes with the
+            // rational activation in floats).
+            return config.shape_batch_with(&summary, alpha, rewards);
+        }
         for r in rewards {
             *r = self.shape_finite(&summary, &config, *r);
         }
