@@ -124,26 +124,17 @@ impl<T: Real> Config<T> {
             return Err(Error::NonFinite);
         }
         let (mean, scale) = (stats.mean, self.scale.of(stats, self.eps));
+        let x = |r: T| normalize_with(r, mean, scale);
+        // One loop per activation, so that the choice is not made inside the loop.
         match self.activation {
-            // One loop per activation, so the branch is not inside the loop.
             Activation::Exact => {
                 for r in rewards {
-                    *r = f_alpha_inv(
-                        r.sat_sub(mean).sat_div(scale),
-                        alpha,
-                        inv_alpha,
-                        Activation::Exact,
-                    );
+                    *r = f_alpha_inv(x(*r), alpha, inv_alpha, Activation::Exact);
                 }
             }
             Activation::Rational => {
                 for r in rewards {
-                    *r = f_alpha_inv(
-                        r.sat_sub(mean).sat_div(scale),
-                        alpha,
-                        inv_alpha,
-                        Activation::Rational,
-                    );
+                    *r = f_alpha_inv(x(*r), alpha, inv_alpha, Activation::Rational);
                 }
             }
         }
