@@ -1,8 +1,11 @@
 #![doc = include_str!("../README.md")]
 
+pub mod algo;
 mod error;
+pub mod nn;
 pub mod setup;
 pub mod tasks;
+pub mod train;
 
 pub use error::{SETUP_FIX, SimError};
 pub use tasks::{Env, Step, TaskName, make};

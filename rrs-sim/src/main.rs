@@ -21,6 +21,12 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Train TD3, SAC or DDPG on a task with a reward-shaping variant: evaluations to
+    /// DIR/metrics.csv, checkpoints to DIR/checkpoint.bin (Ctrl-C finishes the episode, saves
+    /// and stops; `--resume DIR` continues exactly), DIR/summary.toml at the end.
+    Train(Box<rrs_sim::train::TrainArgs>),
+    /// Run one episode and print a header, then one CSV line per step: step, reward, each
+    /// reward term, terminated, truncated (0 or 1), then the observation.
     /// Run one episode and print a header, then one CSV line per step: step, reward, each
     /// reward term, terminated, truncated (0 or 1), then the observation.
     Rollout(RolloutArgs),
@@ -158,10 +164,40 @@ fn rollout(args: &RolloutArgs) -> Result<(), String> {
     out.flush().map_err(io_err)
 }
 
+/// `train`: exit 0 when finished, 130 when stopped by Ctrl-C (resumable), 1 on an error.
+fn train(args: &rrs_sim::train::TrainArgs) -> ExitCode {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler_flag = Arc::clone(&flag);
+    // A first Ctrl-C asks for a stop at the end of the episode; a second one quits at once.
+    let handler = ctrlc::set_handler(move || {
+        if handler_flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\nrrs-sim: stopping at the end of this episode (Ctrl-C again to quit now)");
+    });
+    if let Err(e) = handler {
+        eprintln!("rrs-sim: warning: no Ctrl-C handler ({e}); Ctrl-C loses the unsaved steps");
+    }
+    match args.run(Some(flag)) {
+        Ok(rrs_sim::train::Outcome::Finished(_)) => ExitCode::SUCCESS,
+        Ok(rrs_sim::train::Outcome::Stopped(_)) => ExitCode::from(130),
+        Err(e) => {
+            eprintln!("rrs-sim: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Command::Train(args) = &cli.command {
+        return train(args);
+    }
     let result = match &cli.command {
         Command::Rollout(args) => rollout(args),
+        Command::Train(_) => unreachable!("handled above"),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

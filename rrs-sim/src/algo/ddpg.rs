@@ -1,0 +1,139 @@
+//! DDPG as the "OurDDPG" variant of the TD3 reference code (Fujimoto et al. 2018): one critic,
+//! the target `r + gamma * not_done * Q'(s', pi'(s'))` without smoothing, a policy and target
+//! update after every critic update, Adam 3e-4, batch 256, 400-300 networks by default.
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+use rrs_std::Batch;
+use serde::{Deserialize, Serialize};
+
+use super::{Hyper, backward_macs, concat};
+use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
+
+/// Reusable buffers of one update (not part of a checkpoint).
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    actor: Cache,
+    actor_target: Cache,
+    critic: Cache,
+    critic_target: Cache,
+    critic_pi: Cache,
+    sa: Vec<f32>,
+    sa_next: Vec<f32>,
+    sa_pi: Vec<f32>,
+    target: Vec<f32>,
+    dq: Vec<f32>,
+    dsa: Vec<f32>,
+    da: Vec<f32>,
+    grad_actor: Vec<f32>,
+    grad_critic: Vec<f32>,
+}
+
+/// The DDPG learner.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Ddpg {
+    hyper: Hyper,
+    obs_dim: usize,
+    act_dim: usize,
+    actor: Mlp,
+    actor_target: Mlp,
+    critic: Mlp,
+    critic_target: Mlp,
+    actor_opt: Adam,
+    critic_opt: Adam,
+    rng: Pcg64,
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+impl Ddpg {
+    /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
+    pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
+        let sizes = |i: usize, o: usize| {
+            let mut s = vec![i];
+            s.extend(&hyper.hidden);
+            s.push(o);
+            s
+        };
+        let actor = Mlp::new(&sizes(obs_dim, act_dim), Output::Tanh, rng);
+        let critic = Mlp::new(&sizes(obs_dim + act_dim, 1), Output::Identity, rng);
+        Self {
+            hyper: hyper.clone(),
+            obs_dim,
+            act_dim,
+            actor_target: actor.clone(),
+            critic_target: critic.clone(),
+            actor_opt: Adam::new(actor.params.len(), hyper.actor_lr),
+            critic_opt: Adam::new(critic.params.len(), hyper.critic_lr),
+            actor,
+            critic,
+            rng: Pcg64::new(rng.random(), rng.random()),
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// The deterministic action, plus clipped Gaussian noise when `explore`.
+    pub fn act(&mut self, obs: &[f32], explore: bool, action: &mut [f32]) {
+        let a = self.actor.forward(&mut self.scratch.actor, obs, 1);
+        action.copy_from_slice(a);
+        if explore {
+            for x in action.iter_mut() {
+                let n: f32 = self.rng.sample(StandardNormal);
+                *x = (*x + self.hyper.expl_noise * n).clamp(-1.0, 1.0);
+            }
+        }
+    }
+
+    /// One critic, policy and target update.
+    pub fn update(&mut self, batch: &Batch, rewards: &[f32]) {
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let b = batch.len();
+        let h = &self.hyper;
+        let s = &mut self.scratch;
+
+        let next = self.actor_target.forward(&mut s.actor_target, &batch.next_obs, b);
+        concat(&batch.next_obs, next, od, ad, &mut s.sa_next);
+        let q_next = self.critic_target.forward(&mut s.critic_target, &s.sa_next, b);
+        s.target.clear();
+        for i in 0..b {
+            s.target.push(rewards[i] + h.gamma * batch.not_done[i] * q_next[i]);
+        }
+
+        concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
+        let q = self.critic.forward(&mut s.critic, &s.sa, b);
+        s.dq.clear();
+        s.dq.extend(q.iter().zip(&s.target).map(|(q, y)| 2.0 * (q - y) / b as f32));
+        s.grad_critic.resize(self.critic.params.len(), 0.0);
+        self.critic.backward(&mut s.critic, &s.sa, &s.dq, Some(&mut s.grad_critic), None);
+        self.critic_opt.step(&mut self.critic.params, &s.grad_critic);
+
+        let pi = self.actor.forward(&mut s.actor, &batch.obs, b);
+        concat(&batch.obs, pi, od, ad, &mut s.sa_pi);
+        self.critic.forward(&mut s.critic_pi, &s.sa_pi, b);
+        s.dq.clear();
+        s.dq.resize(b, -1.0 / b as f32);
+        s.dsa.resize(b * (od + ad), 0.0);
+        self.critic.backward(&mut s.critic_pi, &s.sa_pi, &s.dq, None, Some(&mut s.dsa));
+        s.da.clear();
+        for row in s.dsa.chunks_exact(od + ad) {
+            s.da.extend_from_slice(&row[od..]);
+        }
+        s.grad_actor.resize(self.actor.params.len(), 0.0);
+        self.actor.backward(&mut s.actor, &batch.obs, &s.da, Some(&mut s.grad_actor), None);
+        self.actor_opt.step(&mut self.actor.params, &s.grad_actor);
+
+        soft_update(&mut self.critic_target.params, &self.critic.params, h.tau);
+        soft_update(&mut self.actor_target.params, &self.actor.params, h.tau);
+    }
+
+    /// Multiply-adds of one update.
+    pub fn macs_per_update(&self, batch: usize) -> f64 {
+        let a = self.actor.sizes();
+        let c = self.critic.sizes();
+        let fwd = |s: &[usize]| s.windows(2).map(|w| w[0] * w[1]).sum::<usize>();
+        let per_sample = fwd(a) + fwd(c) // target
+            + fwd(c) + backward_macs(c, false) // critic step
+            + fwd(a) + 2 * fwd(c) + backward_macs(a, false); // policy step
+        batch as f64 * per_sample as f64
+    }
+}

@@ -1,0 +1,213 @@
+//! The learners: [`td3`], [`sac`] and [`ddpg`], their shared hyperparameters ([`Hyper`]), and
+//! [`Agent`], the one type the training loop drives (and a checkpoint stores).
+//!
+//! Actions are normalized to `[-1, 1]` per element everywhere inside the learners and in the
+//! replay buffer (as Stable-Baselines3 does); [`to_env_action`] maps them to the task's bounds.
+//! The rewards an update receives are the shaped ones: they enter the critic target and nothing
+//! else (SPEC section 4).
+use std::fmt;
+use std::str::FromStr;
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use rrs_std::Batch;
+use serde::{Deserialize, Serialize};
+
+pub mod ddpg;
+pub mod sac;
+pub mod td3;
+
+pub use ddpg::Ddpg;
+pub use sac::Sac;
+pub use td3::Td3;
+
+/// Which learner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AlgoName {
+    /// TD3 (Fujimoto et al. 2018).
+    Td3,
+    /// SAC with a learned temperature (Haarnoja et al. 2018, second version).
+    Sac,
+    /// DDPG as the "OurDDPG" variant of the TD3 reference code.
+    Ddpg,
+}
+
+impl AlgoName {
+    /// All three.
+    pub const ALL: [AlgoName; 3] = [AlgoName::Td3, AlgoName::Sac, AlgoName::Ddpg];
+
+    /// Lower-case name, as on the command line.
+    pub const fn name(self) -> &'static str {
+        match self {
+            AlgoName::Td3 => "td3",
+            AlgoName::Sac => "sac",
+            AlgoName::Ddpg => "ddpg",
+        }
+    }
+}
+
+impl fmt::Display for AlgoName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for AlgoName {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        AlgoName::ALL.into_iter().find(|a| a.name().eq_ignore_ascii_case(s)).ok_or_else(|| {
+            format!(
+                "unknown algorithm `{s}`; valid algorithms: {}",
+                AlgoName::ALL.map(AlgoName::name).join(", ")
+            )
+        })
+    }
+}
+
+/// Hyperparameters of the learners (each uses the ones that apply to it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hyper {
+    /// Hidden layer widths of every network.
+    pub hidden: Vec<usize>,
+    /// Minibatch size.
+    pub batch: usize,
+    /// Discount.
+    pub gamma: f32,
+    /// Polyak coefficient of the target networks.
+    pub tau: f32,
+    /// Adam learning rate of the policy.
+    pub actor_lr: f32,
+    /// Adam learning rate of the critics.
+    pub critic_lr: f32,
+    /// TD3: standard deviation of the target policy smoothing noise (normalized actions).
+    pub policy_noise: f32,
+    /// TD3: clip of the smoothing noise.
+    pub noise_clip: f32,
+    /// TD3: critic updates per policy and target update.
+    pub policy_delay: u32,
+    /// TD3, DDPG: standard deviation of the Gaussian exploration noise (normalized actions).
+    pub expl_noise: f32,
+    /// SAC: initial temperature.
+    pub init_temperature: f32,
+    /// SAC: Adam learning rate of the log temperature.
+    pub temperature_lr: f32,
+    /// SAC: target entropy; `None` for `-dim(A)`.
+    pub target_entropy: Option<f32>,
+}
+
+impl Hyper {
+    /// The defaults of the papers and reference code for `algo`: 256-256 networks for TD3 and
+    /// SAC, 400-300 for OurDDPG; batch 256, gamma 0.99, tau 0.005, Adam 3e-4.
+    pub fn defaults(algo: AlgoName) -> Self {
+        Self {
+            hidden: match algo {
+                AlgoName::Ddpg => vec![400, 300],
+                AlgoName::Td3 | AlgoName::Sac => vec![256, 256],
+            },
+            batch: 256,
+            gamma: 0.99,
+            tau: 0.005,
+            actor_lr: 3e-4,
+            critic_lr: 3e-4,
+            policy_noise: 0.2,
+            noise_clip: 0.5,
+            policy_delay: 2,
+            expl_noise: 0.1,
+            init_temperature: 1.0,
+            temperature_lr: 3e-4,
+            target_entropy: None,
+        }
+    }
+}
+
+/// A learner of any kind, with everything a checkpoint needs to continue it exactly.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[allow(clippy::large_enum_variant)] // One per run, never moved in a loop.
+pub enum Agent {
+    /// TD3.
+    Td3(Td3),
+    /// SAC.
+    Sac(Sac),
+    /// DDPG.
+    Ddpg(Ddpg),
+}
+
+impl Agent {
+    /// A fresh learner for `obs_dim` observations and `act_dim` actions, its networks and noise
+    /// seeded by `seed`.
+    pub fn new(algo: AlgoName, hyper: &Hyper, obs_dim: usize, act_dim: usize, seed: u64) -> Self {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        match algo {
+            AlgoName::Td3 => Agent::Td3(Td3::new(hyper, obs_dim, act_dim, &mut rng)),
+            AlgoName::Sac => Agent::Sac(Sac::new(hyper, obs_dim, act_dim, &mut rng)),
+            AlgoName::Ddpg => Agent::Ddpg(Ddpg::new(hyper, obs_dim, act_dim, &mut rng)),
+        }
+    }
+
+    /// The action for one observation, normalized to `[-1, 1]`: with exploration noise
+    /// (TD3, DDPG) or sampled (SAC) when `explore`, otherwise deterministic.
+    pub fn act(&mut self, obs: &[f32], explore: bool, action: &mut [f32]) {
+        match self {
+            Agent::Td3(a) => a.act(obs, explore, action),
+            Agent::Sac(a) => a.act(obs, explore, action),
+            Agent::Ddpg(a) => a.act(obs, explore, action),
+        }
+    }
+
+    /// One gradient step on `batch`, whose rewards are replaced by `rewards` (shaped).
+    pub fn update(&mut self, batch: &Batch, rewards: &[f32]) {
+        match self {
+            Agent::Td3(a) => a.update(batch, rewards),
+            Agent::Sac(a) => a.update(batch, rewards),
+            Agent::Ddpg(a) => a.update(batch, rewards),
+        }
+    }
+
+    /// SAC's temperature; `None` for the others.
+    pub fn temperature(&self) -> Option<f32> {
+        match self {
+            Agent::Sac(a) => Some(a.temperature()),
+            Agent::Td3(_) | Agent::Ddpg(_) => None,
+        }
+    }
+
+    /// Multiply-adds of one [`Agent::update`] at batch size `batch`, averaged over the policy
+    /// delay, counted by hand from the layer shapes (GEMM work only).
+    pub fn macs_per_update(&self, batch: usize) -> f64 {
+        match self {
+            Agent::Td3(a) => a.macs_per_update(batch),
+            Agent::Sac(a) => a.macs_per_update(batch),
+            Agent::Ddpg(a) => a.macs_per_update(batch),
+        }
+    }
+}
+
+/// Maps a normalized action in `[-1, 1]` to the task's bounds (linearly).
+pub fn to_env_action(normalized: &[f32], bounds: &[(f64, f64)], out: &mut [f64]) {
+    for ((o, &a), &(lo, hi)) in out.iter_mut().zip(normalized).zip(bounds) {
+        *o = lo + (f64::from(a) + 1.0) * 0.5 * (hi - lo);
+    }
+}
+
+/// Writes `[obs | action]` row by row into `out` (`batch x (obs_dim + act_dim)`): a critic's
+/// input.
+pub(crate) fn concat(obs: &[f32], act: &[f32], obs_dim: usize, act_dim: usize, out: &mut Vec<f32>) {
+    let batch = obs.len() / obs_dim;
+    out.resize(batch * (obs_dim + act_dim), 0.0);
+    for ((row, o), a) in out
+        .chunks_exact_mut(obs_dim + act_dim)
+        .zip(obs.chunks_exact(obs_dim))
+        .zip(act.chunks_exact(act_dim))
+    {
+        row[..obs_dim].copy_from_slice(o);
+        row[obs_dim..].copy_from_slice(a);
+    }
+}
+
+/// MACs of one critic's full backward pass (parameter and hidden-input gradients) per sample.
+pub(crate) fn backward_macs(sizes: &[usize], with_input_grad: bool) -> usize {
+    let fwd: usize = sizes.windows(2).map(|w| w[0] * w[1]).sum();
+    let first = sizes[0] * sizes[1];
+    fwd + fwd - if with_input_grad { 0 } else { first }
+}

@@ -1,0 +1,262 @@
+//! SAC (Haarnoja et al. 2018, "Soft Actor-Critic Algorithms and Applications", the second
+//! version): a tanh-squashed Gaussian policy, twin critics with the minimum in the target, no
+//! value network, and a temperature learned towards the target entropy `-dim(A)`. The order of
+//! the updates within a step is Stable-Baselines3's: temperature, critics, policy, targets.
+//!
+//! Log-probability of the squashed action `a = tanh(u)`, `u = mu + sigma * eps`:
+//! `log pi(a|s) = sum_j [-eps_j^2 / 2 - log sigma_j - log(2 pi) / 2 - log(1 - tanh(u_j)^2)]`,
+//! with `log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u))` (exact and stable, unlike
+//! `log(1 - a^2 + 1e-6)`).
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+use rrs_std::Batch;
+use serde::{Deserialize, Serialize};
+
+use super::{Hyper, backward_macs, concat};
+use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
+
+/// Bounds of the policy's log standard deviation (as Stable-Baselines3 and the SAC code).
+pub const LOG_STD_MIN: f32 = -20.0;
+/// Upper bound of the log standard deviation.
+pub const LOG_STD_MAX: f32 = 2.0;
+
+const HALF_LOG_2PI: f32 = 0.918_938_5;
+
+/// `softplus(x) = ln(1 + e^x)`, stable.
+fn softplus(x: f32) -> f32 {
+    x.max(0.0) + (-x.abs()).exp().ln_1p()
+}
+
+/// A batch of squashed Gaussian samples and what the policy gradient needs of them.
+#[derive(Debug, Clone, Default)]
+struct Sample {
+    eps: Vec<f32>,
+    std: Vec<f32>,
+    /// Whether the raw log std was inside the clamp (gradient passes) per element.
+    inside: Vec<bool>,
+    action: Vec<f32>,
+    logp: Vec<f32>,
+}
+
+impl Sample {
+    /// Samples from the head's output `out` (`batch x 2 act_dim`: means, then log stds).
+    fn draw(&mut self, out: &[f32], act_dim: usize, rng: &mut Pcg64) {
+        let b = out.len() / (2 * act_dim);
+        for v in [&mut self.eps, &mut self.std, &mut self.action] {
+            v.clear();
+        }
+        self.inside.clear();
+        self.logp.clear();
+        for row in out.chunks_exact(2 * act_dim) {
+            let mut logp = 0.0;
+            for j in 0..act_dim {
+                let raw = row[act_dim + j];
+                let log_std = raw.clamp(LOG_STD_MIN, LOG_STD_MAX);
+                let std = log_std.exp();
+                let eps: f32 = rng.sample(StandardNormal);
+                let u = row[j] + std * eps;
+                let log_one_minus_tanh2 = 2.0 * (std::f32::consts::LN_2 - u - softplus(-2.0 * u));
+                logp += -0.5 * eps * eps - log_std - HALF_LOG_2PI - log_one_minus_tanh2;
+                self.eps.push(eps);
+                self.std.push(std);
+                self.inside.push((LOG_STD_MIN..=LOG_STD_MAX).contains(&raw));
+                self.action.push(u.tanh());
+            }
+            self.logp.push(logp);
+        }
+        debug_assert_eq!(self.logp.len(), b);
+    }
+}
+
+/// Reusable buffers of one update (not part of a checkpoint).
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    actor: Cache,
+    actor_next: Cache,
+    critic: [Cache; 2],
+    critic_target: [Cache; 2],
+    critic_pi: [Cache; 2],
+    pi: Sample,
+    next: Sample,
+    sa: Vec<f32>,
+    sa_next: Vec<f32>,
+    sa_pi: Vec<f32>,
+    target: Vec<f32>,
+    first_is_min: Vec<bool>,
+    dq: Vec<f32>,
+    dsa: Vec<f32>,
+    da: Vec<f32>,
+    dout: Vec<f32>,
+    grad_actor: Vec<f32>,
+    grad_critic: Vec<f32>,
+}
+
+/// The SAC learner.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Sac {
+    hyper: Hyper,
+    obs_dim: usize,
+    act_dim: usize,
+    target_entropy: f32,
+    actor: Mlp,
+    critics: [Mlp; 2],
+    critic_targets: [Mlp; 2],
+    log_alpha: [f32; 1],
+    actor_opt: Adam,
+    critic_opts: [Adam; 2],
+    alpha_opt: Adam,
+    rng: Pcg64,
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+impl Sac {
+    /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
+    pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
+        let sizes = |i: usize, o: usize| {
+            let mut s = vec![i];
+            s.extend(&hyper.hidden);
+            s.push(o);
+            s
+        };
+        let actor = Mlp::new(&sizes(obs_dim, 2 * act_dim), Output::Identity, rng);
+        let critics =
+            [(); 2].map(|()| Mlp::new(&sizes(obs_dim + act_dim, 1), Output::Identity, rng));
+        Self {
+            hyper: hyper.clone(),
+            obs_dim,
+            act_dim,
+            target_entropy: hyper.target_entropy.unwrap_or(-(act_dim as f32)),
+            critic_targets: critics.clone(),
+            actor_opt: Adam::new(actor.params.len(), hyper.actor_lr),
+            critic_opts: [0, 1].map(|i| Adam::new(critics[i].params.len(), hyper.critic_lr)),
+            alpha_opt: Adam::new(1, hyper.temperature_lr),
+            log_alpha: [hyper.init_temperature.ln()],
+            actor,
+            critics,
+            rng: Pcg64::new(rng.random(), rng.random()),
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// The current temperature.
+    pub fn temperature(&self) -> f32 {
+        self.log_alpha[0].exp()
+    }
+
+    /// A sampled action when `explore`, otherwise `tanh` of the mean.
+    pub fn act(&mut self, obs: &[f32], explore: bool, action: &mut [f32]) {
+        let out = self.actor.forward(&mut self.scratch.actor, obs, 1);
+        if explore {
+            self.scratch.pi.draw(out, self.act_dim, &mut self.rng);
+            action.copy_from_slice(&self.scratch.pi.action);
+        } else {
+            for (a, &m) in action.iter_mut().zip(&out[..self.act_dim]) {
+                *a = m.tanh();
+            }
+        }
+    }
+
+    /// One step: temperature, both critics, policy, and the soft target update.
+    pub fn update(&mut self, batch: &Batch, rewards: &[f32]) {
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let b = batch.len();
+        let bf = b as f32;
+        let h = &self.hyper;
+        let s = &mut self.scratch;
+        let alpha = self.log_alpha[0].exp();
+
+        // The policy's actions on s (kept for the policy step), and the temperature step.
+        let out = self.actor.forward(&mut s.actor, &batch.obs, b);
+        s.pi.draw(out, ad, &mut self.rng);
+        let mean_gap = s.pi.logp.iter().map(|&l| l + self.target_entropy).sum::<f32>() / bf;
+        self.alpha_opt.step(&mut self.log_alpha, &[-mean_gap]);
+
+        // Target: r + gamma * not_done * (min_i Q'_i(s', a') - alpha * log pi(a'|s')).
+        let out_next = self.actor.forward(&mut s.actor_next, &batch.next_obs, b);
+        s.next.draw(out_next, ad, &mut self.rng);
+        concat(&batch.next_obs, &s.next.action, od, ad, &mut s.sa_next);
+        let [t0, t1] = &mut s.critic_target;
+        let q0 = self.critic_targets[0].forward(t0, &s.sa_next, b);
+        let q1 = self.critic_targets[1].forward(t1, &s.sa_next, b);
+        s.target.clear();
+        for i in 0..b {
+            let v = q0[i].min(q1[i]) - alpha * s.next.logp[i];
+            s.target.push(rewards[i] + h.gamma * batch.not_done[i] * v);
+        }
+
+        // Critics: half the sum of the two mean squared errors.
+        concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
+        for (c, (critic, opt)) in self.critics.iter_mut().zip(&mut self.critic_opts).enumerate() {
+            let q = critic.forward(&mut s.critic[c], &s.sa, b);
+            s.dq.clear();
+            s.dq.extend(q.iter().zip(&s.target).map(|(q, y)| (q - y) / bf));
+            s.grad_critic.resize(critic.params.len(), 0.0);
+            critic.backward(&mut s.critic[c], &s.sa, &s.dq, Some(&mut s.grad_critic), None);
+            opt.step(&mut critic.params, &s.grad_critic);
+        }
+
+        // Policy: minimise mean(alpha * log pi(a|s) - min_i Q_i(s, a)), with the updated critics.
+        concat(&batch.obs, &s.pi.action, od, ad, &mut s.sa_pi);
+        let [p0, p1] = &mut s.critic_pi;
+        let q0 = self.critics[0].forward(p0, &s.sa_pi, b);
+        let q1 = self.critics[1].forward(p1, &s.sa_pi, b);
+        s.first_is_min.clear();
+        s.first_is_min.extend(q0.iter().zip(q1).map(|(a, b)| a <= b));
+        // dL/da: -1/B through whichever critic is the minimum in each row.
+        s.da.clear();
+        s.da.resize(b * ad, 0.0);
+        s.dsa.resize(b * (od + ad), 0.0);
+        for c in 0..2 {
+            s.dq.clear();
+            for i in 0..b {
+                let pick = s.first_is_min[i] == (c == 0);
+                s.dq.push(if pick { -1.0 / bf } else { 0.0 });
+            }
+            if !s.dq.iter().any(|&d| d != 0.0) {
+                continue;
+            }
+            let critic = &self.critics[c];
+            critic.backward(&mut s.critic_pi[c], &s.sa_pi, &s.dq, None, Some(&mut s.dsa));
+            for (da, row) in s.da.chunks_exact_mut(ad).zip(s.dsa.chunks_exact(od + ad)) {
+                for (d, &g) in da.iter_mut().zip(&row[od..]) {
+                    *d += g;
+                }
+            }
+        }
+        // Through a = tanh(u), u = mu + sigma * eps, and the log-probability.
+        s.dout.clear();
+        s.dout.resize(b * 2 * ad, 0.0);
+        for i in 0..b {
+            for j in 0..ad {
+                let k = i * ad + j;
+                let a = s.pi.action[k];
+                let du = alpha / bf * 2.0 * a + s.da[k] * (1.0 - a * a);
+                s.dout[i * 2 * ad + j] = du;
+                s.dout[i * 2 * ad + ad + j] =
+                    if s.pi.inside[k] { du * s.pi.std[k] * s.pi.eps[k] - alpha / bf } else { 0.0 };
+            }
+        }
+        s.grad_actor.resize(self.actor.params.len(), 0.0);
+        self.actor.backward(&mut s.actor, &batch.obs, &s.dout, Some(&mut s.grad_actor), None);
+        self.actor_opt.step(&mut self.actor.params, &s.grad_actor);
+
+        for (t, c) in self.critic_targets.iter_mut().zip(&self.critics) {
+            soft_update(&mut t.params, &c.params, h.tau);
+        }
+    }
+
+    /// Multiply-adds of one update.
+    pub fn macs_per_update(&self, batch: usize) -> f64 {
+        let a = self.actor.sizes();
+        let c = self.critics[0].sizes();
+        let fwd = |s: &[usize]| s.windows(2).map(|w| w[0] * w[1]).sum::<usize>();
+        let per_sample = 2 * fwd(a)            // policy on s and on s'
+            + 2 * fwd(c)                         // target critics
+            + 2 * (fwd(c) + backward_macs(c, false)) // critic steps
+            + 2 * (fwd(c) + fwd(c))              // both critics on (s, pi(s)), input gradients
+            + backward_macs(a, false); // policy step
+        batch as f64 * per_sample as f64
+    }
+}

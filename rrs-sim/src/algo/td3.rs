@@ -1,0 +1,169 @@
+//! TD3 (Fujimoto, van Hoof and Meger 2018, "Addressing Function Approximation Error in
+//! Actor-Critic Methods"), as the authors' reference code computes it: twin critics with the
+//! minimum in the target, target policy smoothing (noise 0.2 clipped at 0.5), policy and target
+//! updates every second critic update, a deterministic tanh policy with Gaussian exploration.
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64;
+use rrs_std::Batch;
+use serde::{Deserialize, Serialize};
+
+use super::{Hyper, backward_macs, concat};
+use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
+
+/// Reusable buffers of one update (not part of a checkpoint).
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    actor: Cache,
+    actor_target: Cache,
+    critic: [Cache; 2],
+    critic_target: [Cache; 2],
+    critic_pi: Cache,
+    next_action: Vec<f32>,
+    sa: Vec<f32>,
+    sa_next: Vec<f32>,
+    sa_pi: Vec<f32>,
+    target: Vec<f32>,
+    dq: Vec<f32>,
+    dsa: Vec<f32>,
+    da: Vec<f32>,
+    grad_actor: Vec<f32>,
+    grad_critic: Vec<f32>,
+}
+
+/// The TD3 learner.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Td3 {
+    hyper: Hyper,
+    obs_dim: usize,
+    act_dim: usize,
+    actor: Mlp,
+    actor_target: Mlp,
+    critics: [Mlp; 2],
+    critic_targets: [Mlp; 2],
+    actor_opt: Adam,
+    critic_opts: [Adam; 2],
+    updates: u64,
+    rng: Pcg64,
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+impl Td3 {
+    /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
+    pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
+        let sizes = |i: usize, o: usize| {
+            let mut s = vec![i];
+            s.extend(&hyper.hidden);
+            s.push(o);
+            s
+        };
+        let actor = Mlp::new(&sizes(obs_dim, act_dim), Output::Tanh, rng);
+        let critics =
+            [(); 2].map(|()| Mlp::new(&sizes(obs_dim + act_dim, 1), Output::Identity, rng));
+        Self {
+            hyper: hyper.clone(),
+            obs_dim,
+            act_dim,
+            actor_target: actor.clone(),
+            critic_targets: critics.clone(),
+            actor_opt: Adam::new(actor.params.len(), hyper.actor_lr),
+            critic_opts: [0, 1].map(|i| Adam::new(critics[i].params.len(), hyper.critic_lr)),
+            actor,
+            critics,
+            updates: 0,
+            rng: Pcg64::new(rng.random(), rng.random()),
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// The policy network.
+    pub fn actor(&self) -> &Mlp {
+        &self.actor
+    }
+
+    /// The deterministic action, plus clipped Gaussian noise when `explore`.
+    pub fn act(&mut self, obs: &[f32], explore: bool, action: &mut [f32]) {
+        let a = self.actor.forward(&mut self.scratch.actor, obs, 1);
+        action.copy_from_slice(a);
+        if explore {
+            for x in action.iter_mut() {
+                let n: f32 = self.rng.sample(StandardNormal);
+                *x = (*x + self.hyper.expl_noise * n).clamp(-1.0, 1.0);
+            }
+        }
+    }
+
+    /// One critic update, and every `policy_delay`-th one a policy and target update.
+    pub fn update(&mut self, batch: &Batch, rewards: &[f32]) {
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let b = batch.len();
+        let h = &self.hyper;
+        let s = &mut self.scratch;
+
+        // Target: r + gamma * not_done * min_i Q'_i(s', clip(pi'(s') + clip(noise))).
+        let next = self.actor_target.forward(&mut s.actor_target, &batch.next_obs, b);
+        s.next_action.clear();
+        for &a in next {
+            let n: f32 = self.rng.sample(StandardNormal);
+            let noise = (h.policy_noise * n).clamp(-h.noise_clip, h.noise_clip);
+            s.next_action.push((a + noise).clamp(-1.0, 1.0));
+        }
+        concat(&batch.next_obs, &s.next_action, od, ad, &mut s.sa_next);
+        let [t0, t1] = &mut s.critic_target;
+        let q0 = self.critic_targets[0].forward(t0, &s.sa_next, b);
+        let q1 = self.critic_targets[1].forward(t1, &s.sa_next, b);
+        s.target.clear();
+        for i in 0..b {
+            s.target.push(rewards[i] + h.gamma * batch.not_done[i] * q0[i].min(q1[i]));
+        }
+
+        // Critics: sum of the two mean squared errors.
+        concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
+        for (c, (critic, opt)) in self.critics.iter_mut().zip(&mut self.critic_opts).enumerate() {
+            let q = critic.forward(&mut s.critic[c], &s.sa, b);
+            s.dq.clear();
+            s.dq.extend(q.iter().zip(&s.target).map(|(q, y)| 2.0 * (q - y) / b as f32));
+            s.grad_critic.resize(critic.params.len(), 0.0);
+            critic.backward(&mut s.critic[c], &s.sa, &s.dq, Some(&mut s.grad_critic), None);
+            opt.step(&mut critic.params, &s.grad_critic);
+        }
+        self.updates += 1;
+        if !self.updates.is_multiple_of(u64::from(h.policy_delay.max(1))) {
+            return;
+        }
+
+        // Policy: maximise Q_1(s, pi(s)).
+        let pi = self.actor.forward(&mut s.actor, &batch.obs, b);
+        concat(&batch.obs, pi, od, ad, &mut s.sa_pi);
+        self.critics[0].forward(&mut s.critic_pi, &s.sa_pi, b);
+        s.dq.clear();
+        s.dq.resize(b, -1.0 / b as f32);
+        s.dsa.resize(b * (od + ad), 0.0);
+        self.critics[0].backward(&mut s.critic_pi, &s.sa_pi, &s.dq, None, Some(&mut s.dsa));
+        s.da.clear();
+        for row in s.dsa.chunks_exact(od + ad) {
+            s.da.extend_from_slice(&row[od..]);
+        }
+        s.grad_actor.resize(self.actor.params.len(), 0.0);
+        self.actor.backward(&mut s.actor, &batch.obs, &s.da, Some(&mut s.grad_actor), None);
+        self.actor_opt.step(&mut self.actor.params, &s.grad_actor);
+
+        for (t, c) in self.critic_targets.iter_mut().zip(&self.critics) {
+            soft_update(&mut t.params, &c.params, h.tau);
+        }
+        soft_update(&mut self.actor_target.params, &self.actor.params, h.tau);
+    }
+
+    /// Multiply-adds of one update, the policy step averaged over the delay.
+    pub fn macs_per_update(&self, batch: usize) -> f64 {
+        let a = self.actor.sizes();
+        let c = self.critics[0].sizes();
+        let fwd = |s: &[usize]| s.windows(2).map(|w| w[0] * w[1]).sum::<usize>();
+        let critic_step = fwd(a) + 2 * fwd(c) + 2 * (fwd(c) + backward_macs(c, false));
+        // The policy step back-propagates through the critic for the input gradient only.
+        let policy_step = fwd(a) + 2 * fwd(c) + backward_macs(a, false);
+        (batch as f64)
+            * (critic_step as f64 + policy_step as f64 / f64::from(self.hyper.policy_delay.max(1)))
+    }
+}

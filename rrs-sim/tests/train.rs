@@ -1,0 +1,214 @@
+//! The training loop end to end, on tiny networks and a few hundred steps: every algorithm x
+//! shaping variant on every task, same seed -> same numbers, resume -> the uninterrupted run,
+//! and clear errors for bad flags. (Long training is in benches/ and scripts, never here.)
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rrs_sim::TaskName;
+use rrs_sim::algo::AlgoName;
+use rrs_sim::train::{self, Outcome, RunOptions, Shaping, TrainConfig, TrainState, files};
+use rrs_std::checkpoint;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rrs-sim-train-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn tiny(task: TaskName, algo: AlgoName, shaping: Shaping, steps: u64) -> TrainConfig {
+    let mut c = TrainConfig::new(task, algo);
+    c.shaping = shaping;
+    c.steps = steps;
+    c.start_steps = steps / 2;
+    c.eval_every = steps;
+    c.eval_episodes = 1;
+    c.buffer_size = 10_000;
+    c.reward_std_window = 50;
+    c.rrs_window = 20;
+    c.hyper.hidden = vec![16, 16];
+    c.hyper.batch = 16;
+    c
+}
+
+fn quiet() -> RunOptions {
+    RunOptions { quiet: true, ..RunOptions::default() }
+}
+
+/// metrics.csv without the wall-clock column.
+fn curve(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join(files::METRICS_CSV)).unwrap();
+    text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_owned()).collect()
+}
+
+/// The learner and the replay buffer of the final checkpoint, as bytes.
+fn learner_bytes(dir: &Path) -> Vec<u8> {
+    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
+    let mut bytes = checkpoint::to_bytes(&st.agent).unwrap();
+    bytes.extend(checkpoint::to_bytes(&st.buffer).unwrap());
+    bytes.extend(checkpoint::to_bytes(&st.shaper).unwrap());
+    bytes
+}
+
+const VARIANTS: [Shaping; 5] =
+    [Shaping::None, Shaping::Rc, Shaping::Nrs, Shaping::RrsFixed(0.5), Shaping::RrsAuto];
+
+#[test]
+fn every_algorithm_and_variant_runs_on_every_task() {
+    for task in TaskName::ALL {
+        for algo in AlgoName::ALL {
+            for (i, shaping) in VARIANTS.into_iter().enumerate() {
+                let dir = tmp(&format!("smoke-{task}-{algo}-{i}"));
+                let mut c = tiny(task, algo, shaping, 80);
+                // Noisy rewards on one variant per pair.
+                if shaping == Shaping::RrsAuto {
+                    c.reward_noise = 0.01;
+                }
+                let out = train::start(&c, &dir, &quiet())
+                    .unwrap_or_else(|e| panic!("{task} {algo} {shaping}: {e}"));
+                let Outcome::Finished(summary) = out else { panic!("{task} {algo}: not finished") };
+                assert_eq!(summary.steps, 80);
+                assert!(summary.final_eval_mean.is_finite(), "{task} {algo} {shaping}");
+                assert_eq!(
+                    summary.alpha.is_some(),
+                    matches!(shaping, Shaping::RrsFixed(_) | Shaping::RrsAuto)
+                );
+                for f in [files::CONFIG, files::METRICS_CSV, files::CHECKPOINT, files::SUMMARY] {
+                    assert!(dir.join(f).exists(), "{task} {algo} {shaping}: no {f}");
+                }
+                assert_eq!(curve(&dir).len(), 2, "header and one evaluation");
+                let _ = std::fs::remove_dir_all(&dir);
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_numbers_other_seed_other_numbers() {
+    for algo in AlgoName::ALL {
+        let c = tiny(TaskName::Hopper, algo, Shaping::RrsAuto, 300);
+        let (a, b, other) = (
+            tmp(&format!("det-a-{algo}")),
+            tmp(&format!("det-b-{algo}")),
+            tmp(&format!("det-c-{algo}")),
+        );
+        train::start(&c, &a, &quiet()).unwrap();
+        train::start(&c, &b, &quiet()).unwrap();
+        let mut c2 = c.clone();
+        c2.seed = 1;
+        train::start(&c2, &other, &quiet()).unwrap();
+        assert_eq!(curve(&a), curve(&b), "{algo}");
+        assert!(learner_bytes(&a) == learner_bytes(&b), "{algo}: the learners differ");
+        assert!(learner_bytes(&a) != learner_bytes(&other), "{algo}: the seed changed nothing");
+        for d in [a, b, other] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    for algo in AlgoName::ALL {
+        let mut c = tiny(TaskName::Hopper, algo, Shaping::RrsAuto, 400);
+        c.start_steps = 100;
+        c.eval_every = 100;
+        c.checkpoint_every = 150;
+        c.reward_noise = 0.01;
+        let whole = tmp(&format!("whole-{algo}"));
+        train::start(&c, &whole, &quiet()).unwrap();
+
+        let parts = tmp(&format!("parts-{algo}"));
+        let stop = RunOptions { stop_after: Some(220), ..quiet() };
+        let Outcome::Stopped(at) = train::start(&c, &parts, &stop).unwrap() else {
+            panic!("{algo}: did not stop")
+        };
+        assert!((220..400).contains(&at), "{algo}: stopped at {at}");
+        assert!(!parts.join(files::SUMMARY).exists());
+        // A killed process may have written rows past its checkpoint: resume drops them.
+        let csv = parts.join(files::METRICS_CSV);
+        let mut text = std::fs::read_to_string(&csv).unwrap();
+        text.push_str("399,1.0,0.0,,0.0,0.0\n");
+        std::fs::write(&csv, text).unwrap();
+        let Outcome::Finished(_) = train::resume(&parts, &quiet()).unwrap() else {
+            panic!("{algo}: resume did not finish")
+        };
+        assert_eq!(curve(&whole), curve(&parts), "{algo}");
+        assert!(learner_bytes(&whole) == learner_bytes(&parts), "{algo}: the learners differ");
+        for d in [whole, parts] {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+#[test]
+fn resume_before_the_first_checkpoint_starts_over_and_a_used_folder_is_refused() {
+    let c = tiny(TaskName::Hopper, AlgoName::Td3, Shaping::None, 100);
+    let dir = tmp("fresh-resume");
+    let stop = RunOptions { stop_after: Some(0), ..quiet() };
+    assert_eq!(train::start(&c, &dir, &stop).unwrap(), Outcome::Stopped(0));
+    std::fs::remove_file(dir.join(files::CHECKPOINT)).unwrap();
+    assert!(matches!(train::resume(&dir, &quiet()).unwrap(), Outcome::Finished(_)));
+    let err = train::start(&c, &dir, &quiet()).unwrap_err();
+    assert!(err.contains("--resume"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+fn rrs_sim(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_rrs-sim")).args(args).output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn bad_flags_give_errors_that_list_the_valid_values() {
+    let dir = tmp("flags");
+    let d = dir.to_str().unwrap();
+    let (ok, err) = rrs_sim(&["train", "--task", "cartpole", "--out", d]);
+    assert!(!ok && err.contains("Hopper") && err.contains("HumanoidStandup"), "{err}");
+    let (ok, err) = rrs_sim(&["train", "--task", "hopper", "--algo", "ppo", "--out", d]);
+    assert!(!ok && err.contains("td3, sac, ddpg"), "{err}");
+    let (ok, err) = rrs_sim(&["train", "--task", "hopper", "--shaping", "rrs:fast", "--out", d]);
+    assert!(!ok && err.contains("rrs:auto") && err.contains("nrs"), "{err}");
+    let (ok, err) = rrs_sim(&["train", "--task", "hopper", "--shaping", "rrs:-1", "--out", d]);
+    assert!(!ok && err.contains("above 0"), "{err}");
+    let (ok, err) = rrs_sim(&["train", "--task", "hopper", "--stepz", "5", "--out", d]);
+    assert!(!ok && err.contains("--stepz"), "{err}");
+    let (ok, err) = rrs_sim(&["train", "--task", "hopper"]);
+    assert!(!ok && err.contains("--out"), "{err}");
+    let (ok, err) = rrs_sim(&["train", "--resume", d]);
+    assert!(!ok && err.contains("holds no run"), "{err}");
+}
+
+#[test]
+fn the_command_line_trains_and_resumes() {
+    let dir = tmp("cli");
+    let d = dir.to_str().unwrap();
+    let common = [
+        "--steps",
+        "120",
+        "--start-steps",
+        "60",
+        "--eval-every",
+        "60",
+        "--eval-episodes",
+        "1",
+        "--hidden",
+        "8,8",
+        "--batch-size",
+        "8",
+        "--buffer-size",
+        "500",
+        "--quiet",
+    ];
+    let mut args =
+        vec!["train", "--task", "Hopper-v5", "--algo", "sac", "--shaping", "rrs:auto", "--out", d];
+    args.extend(common);
+    let (ok, err) = rrs_sim(&args);
+    assert!(ok, "{err}");
+    let config = std::fs::read_to_string(dir.join(files::CONFIG)).unwrap();
+    assert!(config.contains("algo = \"sac\"") && config.contains("hidden = [8, 8]"), "{config}");
+    let summary = std::fs::read_to_string(dir.join(files::SUMMARY)).unwrap();
+    assert!(summary.contains("steps = 120") && summary.contains("alpha = "), "{summary}");
+    // Resuming a finished run does nothing more and succeeds.
+    let (ok, err) = rrs_sim(&["train", "--resume", d, "--quiet"]);
+    assert!(ok, "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
