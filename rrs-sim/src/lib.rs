@@ -3,7 +3,9 @@
 pub mod algo;
 mod error;
 pub mod nn;
+pub mod report;
 pub mod setup;
+pub mod sweep;
 pub mod tasks;
 pub mod train;
 

@@ -30,6 +30,11 @@ enum Command {
     /// Run one episode and print a header, then one CSV line per step: step, reward, each
     /// reward term, terminated, truncated (0 or 1), then the observation.
     Rollout(RolloutArgs),
+    /// Run a plan of training runs (tasks x algorithms x shaping x seeds x ...) on this machine
+    /// or as a Slurm job array; `--status DIR` tells what finished.
+    Sweep(rrs_sim::sweep::SweepArgs),
+    /// Tables (Markdown) and plots (PNG, SVG) of a sweep's results.
+    Report(rrs_sim::report::ReportArgs),
 }
 
 /// Arguments of `rollout`.
@@ -198,6 +203,8 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Rollout(args) => rollout(args),
         Command::Train(_) => unreachable!("handled above"),
+        Command::Sweep(args) => rrs_sim::sweep::main(args).map_err(|e| format!("{e:#}")),
+        Command::Report(args) => rrs_sim::report::main(args).map_err(|e| format!("{e:#}")),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,276 @@
+//! Reading a sweep's results: every run folder under `DIR/runs/` with its record and its
+//! metrics CSV, grouped the way the paper's tables are.
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+
+use crate::sweep::exec::RunRecord;
+use crate::sweep::layout::{RunState, train_files as tf};
+
+/// One row of a run's metrics CSV. Missing or empty cells are NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// Environment steps.
+    pub step: f64,
+    /// Mean evaluation return.
+    pub eval_mean: f64,
+    /// Standard deviation of the evaluation returns.
+    pub eval_std: f64,
+    /// Alpha (NaN for variants without one).
+    pub alpha: f64,
+    /// Standard deviation of the recent training rewards.
+    pub reward_std: f64,
+    /// Wall-clock seconds since the start.
+    pub wall_s: f64,
+}
+
+/// One run's results.
+#[derive(Debug, Clone)]
+pub struct RunData {
+    /// The run id.
+    pub id: String,
+    /// Its folder.
+    pub dir: PathBuf,
+    /// `--task` (as written in the plan, lowercased).
+    pub task: String,
+    /// `--algo`.
+    pub algo: String,
+    /// `--shaping` (the variant).
+    pub shaping: String,
+    /// `--seed`.
+    pub seed: String,
+    /// Every other flag, `key=value` joined by `, ` (the "setting": noise, steps, ...).
+    pub setting: String,
+    /// Whether the run has its summary.
+    pub finished: bool,
+    /// The metrics, in step order.
+    pub rows: Vec<Row>,
+    /// `learn_steps_per_s` of the summary, when there is one.
+    pub learn_steps_per_s: Option<f64>,
+}
+
+impl RunData {
+    /// The best mean evaluation return of the run (NaN without any evaluation).
+    pub fn best(&self) -> f64 {
+        self.rows.iter().map(|r| r.eval_mean).filter(|x| x.is_finite()).fold(f64::NAN, f64::max)
+    }
+
+    /// Wall-clock minutes of the run (its last row).
+    pub fn minutes(&self) -> f64 {
+        self.rows.last().map_or(f64::NAN, |r| r.wall_s / 60.0)
+    }
+
+    /// Whether the training rewards were noisy (a `reward-noise`/`noise` flag other than 0).
+    pub fn noisy(&self) -> bool {
+        self.setting.split(", ").any(|kv| {
+            kv.split_once('=').is_some_and(|(k, v)| {
+                (k == "reward-noise" || k == "noise") && v.parse::<f64>().ok().is_none_or(|x| x != 0.0)
+            })
+        })
+    }
+}
+
+/// Parses a metrics CSV by its header's column names.
+///
+/// # Errors
+/// When the header lacks `step` or `eval_mean`, or a cell is not a number.
+pub fn parse_metrics(text: &str) -> Result<Vec<Row>> {
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header: Vec<&str> = lines.next().context("no header")?.split(',').map(str::trim).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let (Some(step), Some(eval_mean)) = (col(tf::STEP), col(tf::EVAL_MEAN)) else {
+        bail!("the header {header:?} lacks `{}` or `{}`", tf::STEP, tf::EVAL_MEAN);
+    };
+    let (eval_std, alpha, reward_std, wall) =
+        (col(tf::EVAL_STD), col(tf::ALPHA), col(tf::REWARD_STD), col(tf::WALL_S));
+    let mut rows = Vec::new();
+    for (n, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let get = |c: Option<usize>| -> Result<f64> {
+            match c.and_then(|c| cells.get(c)) {
+                None | Some(&"") => Ok(f64::NAN),
+                Some(s) => {
+                    s.parse().with_context(|| format!("row {}: {s:?} is not a number", n + 2))
+                }
+            }
+        };
+        rows.push(Row {
+            step: get(Some(step))?,
+            eval_mean: get(Some(eval_mean))?,
+            eval_std: get(eval_std)?,
+            alpha: get(alpha)?,
+            reward_std: get(reward_std)?,
+            wall_s: get(wall)?,
+        });
+    }
+    rows.sort_by(|a, b| a.step.total_cmp(&b.step));
+    Ok(rows)
+}
+
+/// Reads the run in `dir` (its record and metrics).
+///
+/// # Errors
+/// When the record or the metrics cannot be read.
+pub fn read_run(dir: &Path) -> Result<RunData> {
+    let record = RunRecord::load(dir)?;
+    let run = &record.run;
+    let csv = dir.join(tf::METRICS_CSV);
+    let rows = match std::fs::read_to_string(&csv) {
+        Ok(text) => parse_metrics(&text).with_context(|| format!("{}", csv.display()))?,
+        Err(_) => Vec::new(),
+    };
+    let learn_steps_per_s = std::fs::read_to_string(dir.join(tf::SUMMARY))
+        .ok()
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .and_then(|t| t.get("learn_steps_per_s").and_then(toml::Value::as_float));
+    let get = |k: &str| run.get(k).unwrap_or("").to_string();
+    let setting: Vec<String> = run
+        .args
+        .iter()
+        .filter(|f| !["task", "algo", "shaping", "seed"].contains(&f.flag.as_str()))
+        .map(|f| format!("{}={}", f.flag, f.value.as_deref().unwrap_or("on")))
+        .collect();
+    Ok(RunData {
+        id: run.id.clone(),
+        dir: dir.to_owned(),
+        task: get("task").to_ascii_lowercase(),
+        algo: if get("algo").is_empty() { "td3".into() } else { get("algo").to_ascii_lowercase() },
+        shaping: if get("shaping").is_empty() {
+            "none".into()
+        } else {
+            get("shaping").to_ascii_lowercase()
+        },
+        seed: get("seed"),
+        setting: setting.join(", "),
+        finished: RunState::of(dir) == RunState::Finished,
+        rows,
+        learn_steps_per_s,
+    })
+}
+
+/// Every run under `sweep_dir/runs/`, sorted by id.
+///
+/// # Errors
+/// When the folder has no runs, or one of them cannot be read.
+pub fn read_sweep(sweep_dir: &Path) -> Result<Vec<RunData>> {
+    let runs_dir = sweep_dir.join("runs");
+    let entries = std::fs::read_dir(&runs_dir).with_context(|| {
+        format!("cannot read {} (is {} a sweep folder?)", runs_dir.display(), sweep_dir.display())
+    })?;
+    let mut runs = Vec::new();
+    for e in entries {
+        let path = e?.path();
+        if path.join(crate::sweep::layout::RUN_RECORD).exists() {
+            runs.push(read_run(&path)?);
+        }
+    }
+    if runs.is_empty() {
+        bail!("{} holds no run", runs_dir.display());
+    }
+    runs.sort_by(|a, b| a.id.cmp(&b.id));
+    Ok(runs)
+}
+
+/// The paper's order of tasks; others follow, sorted.
+const TASK_ORDER: [&str; 6] =
+    ["hopper", "halfcheetah", "walker2d", "ant", "humanoid", "humanoidstandup"];
+/// Variants in the paper's order: `none`, `rc`, `nrs`, fixed alphas ascending, `rrs:auto`,
+/// then any other, sorted.
+pub fn variant_rank(v: &str) -> (u8, u64, String) {
+    match v {
+        "none" => (0, 0, String::new()),
+        "rc" => (1, 0, String::new()),
+        "nrs" => (2, 0, String::new()),
+        "rrs:auto" => (4, 0, String::new()),
+        // The bits of a non-negative float sort as the float does.
+        _ => match v.strip_prefix("rrs:").and_then(|a| a.parse::<f64>().ok()) {
+            Some(a) if a >= 0.0 => (3, a.to_bits(), String::new()),
+            _ => (5, 0, v.to_string()),
+        },
+    }
+}
+
+/// Tasks in the paper's order.
+pub fn task_rank(t: &str) -> (usize, String) {
+    let t = t.to_ascii_lowercase().replace("-v5", "");
+    (TASK_ORDER.iter().position(|o| *o == t).unwrap_or(TASK_ORDER.len()), t)
+}
+
+/// The runs of one table: one algorithm in one setting.
+#[derive(Debug, Clone)]
+pub struct Group<'a> {
+    /// The algorithm.
+    pub algo: String,
+    /// The setting (other flags).
+    pub setting: String,
+    /// Tasks, in the paper's order.
+    pub tasks: Vec<String>,
+    /// Variants, in the paper's order.
+    pub variants: Vec<String>,
+    /// Runs by (task, variant), sorted by seed.
+    pub cells: BTreeMap<(String, String), Vec<&'a RunData>>,
+}
+
+impl Group<'_> {
+    /// The runs of (task, variant).
+    pub fn cell(&self, task: &str, variant: &str) -> &[&RunData] {
+        self.cells.get(&(task.to_string(), variant.to_string())).map_or(&[], Vec::as_slice)
+    }
+}
+
+/// Groups `runs` by (algorithm, setting), each with its tasks and variants in paper order.
+pub fn group(runs: &[RunData]) -> Vec<Group<'_>> {
+    let mut by: BTreeMap<(String, String), Vec<&RunData>> = BTreeMap::new();
+    for r in runs {
+        by.entry((r.algo.clone(), r.setting.clone())).or_default().push(r);
+    }
+    by.into_iter()
+        .map(|((algo, setting), rs)| {
+            let mut tasks: Vec<String> = rs.iter().map(|r| r.task.clone()).collect();
+            tasks.sort_by_key(|t| task_rank(t));
+            tasks.dedup();
+            let mut variants: Vec<String> = rs.iter().map(|r| r.shaping.clone()).collect();
+            variants.sort_by_key(|v| variant_rank(v));
+            variants.dedup();
+            let mut cells: BTreeMap<(String, String), Vec<&RunData>> = BTreeMap::new();
+            for r in rs {
+                cells.entry((r.task.clone(), r.shaping.clone())).or_default().push(r);
+            }
+            for v in cells.values_mut() {
+                v.sort_by_key(|r| (r.seed.parse::<u64>().unwrap_or(u64::MAX), r.seed.clone()));
+            }
+            Group { algo, setting, tasks, variants, cells }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metrics_are_read_by_column_name() {
+        let rows = parse_metrics(
+            "wall_s,step,eval_mean,alpha,reward_std,eval_std\n2.5,2000,12.5,,0.4,1\n1.0,1000,3,0.9,0.5,2\n",
+        )
+        .unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[0].step, 1000.0);
+        assert_eq!(rows[0].alpha, 0.9);
+        assert!(rows[1].alpha.is_nan());
+        assert_eq!(rows[1].wall_s, 2.5);
+        assert!(parse_metrics("step,x\n1,2\n").is_err());
+        assert!(parse_metrics("step,eval_mean\n1,abc\n").is_err());
+    }
+
+    #[test]
+    fn paper_order() {
+        let mut v = vec!["rrs:auto", "rrs:1", "none", "zzz", "rrs:0.5", "rc", "nrs"];
+        v.sort_by_key(|v| variant_rank(v));
+        assert_eq!(v, ["none", "rc", "nrs", "rrs:0.5", "rrs:1", "rrs:auto", "zzz"]);
+        let mut t = vec!["ant", "HalfCheetah", "hopper", "swimmer"];
+        t.sort_by_key(|t| task_rank(t));
+        assert_eq!(t, ["hopper", "HalfCheetah", "ant", "swimmer"]);
+    }
+}

@@ -1,0 +1,188 @@
+//! The paper-style tables: best evaluation return per task and variant (mean ± std over seeds,
+//! Welch's t-test stars against the baseline), the improvement row, and the runtime table with
+//! the measured shaping overhead.
+use std::fmt::Write as _;
+
+use super::data::{Group, RunData};
+use super::stats::{mean, stars, std, welch};
+
+/// The variant the others are compared with.
+pub const BASELINE: &str = "none";
+
+/// The task's name as Gymnasium spells it (`Hopper`), or as given.
+pub fn task_title(task: &str) -> String {
+    task.parse::<crate::TaskName>().map_or_else(|_| task.to_string(), |t| t.to_string())
+}
+
+/// `x ± s` with one decimal (`x` alone for a single seed).
+fn mean_std(xs: &[f64]) -> String {
+    match xs.len() {
+        0 => "–".into(),
+        1 => format!("{:.1}", xs[0]),
+        _ => format!("{:.1} ± {:.1}", mean(xs), std(xs)),
+    }
+}
+
+fn percent(x: f64) -> String {
+    if x.is_finite() { format!("{:+.1}%", 100.0 * x) } else { "–".into() }
+}
+
+/// The numbers of one group's tables, for the report and for `--compare-paper`.
+#[derive(Debug, Clone, Default)]
+pub struct GroupFigures {
+    /// Per variant: mean over tasks of (variant / baseline - 1) of the mean best return, and the
+    /// number of tasks it is over.
+    pub improvement: Vec<(String, f64, usize)>,
+    /// Per variant: mean over tasks of (variant / baseline - 1) of the wall-clock minutes.
+    pub overhead: Vec<(String, f64, usize)>,
+    /// Per variant: mean over tasks of (baseline / variant - 1) of the learning-phase speed
+    /// (`learn_steps_per_s` of the summaries).
+    pub learn_overhead: Vec<(String, f64, usize)>,
+}
+
+fn bests(runs: &[&RunData]) -> Vec<f64> {
+    runs.iter().map(|r| r.best()).filter(|x| x.is_finite()).collect()
+}
+
+/// Mean over the group's tasks of `ratio(variant values, baseline values)`, over the tasks
+/// where it is finite.
+fn over_tasks(
+    g: &Group,
+    variant: &str,
+    value: impl Fn(&RunData) -> f64,
+    ratio: impl Fn(f64, f64) -> f64,
+) -> (f64, usize) {
+    let mut rs = Vec::new();
+    for t in &g.tasks {
+        let v: Vec<f64> =
+            g.cell(t, variant).iter().map(|r| value(r)).filter(|x| x.is_finite()).collect();
+        let b: Vec<f64> =
+            g.cell(t, BASELINE).iter().map(|r| value(r)).filter(|x| x.is_finite()).collect();
+        if v.is_empty() || b.is_empty() {
+            continue;
+        }
+        let r = ratio(mean(&v), mean(&b));
+        if r.is_finite() {
+            rs.push(r);
+        }
+    }
+    (mean(&rs), rs.len())
+}
+
+/// variant / baseline - 1, where the baseline is positive (a ratio to a negative or zero
+/// return means nothing).
+fn gain(v: f64, b: f64) -> f64 {
+    if b > 0.0 { v / b - 1.0 } else { f64::NAN }
+}
+
+/// The figures of a group.
+pub fn figures(g: &Group) -> GroupFigures {
+    let mut f = GroupFigures::default();
+    for v in g.variants.iter().filter(|v| *v != BASELINE) {
+        let (x, n) = over_tasks(g, v, RunData::best, gain);
+        f.improvement.push((v.clone(), x, n));
+        let (x, n) = over_tasks(g, v, RunData::minutes, gain);
+        f.overhead.push((v.clone(), x, n));
+        let (x, n) =
+            over_tasks(g, v, |r| r.learn_steps_per_s.unwrap_or(f64::NAN), |v, b| gain(b, v));
+        f.learn_overhead.push((v.clone(), x, n));
+    }
+    f
+}
+
+/// The returns table of a group, in Markdown.
+pub fn returns_table(g: &Group, figures: &GroupFigures) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "| task | {} |", g.variants.join(" | "));
+    let _ = writeln!(s, "|---|{}", "---:|".repeat(g.variants.len()));
+    let has_base = g.variants.iter().any(|v| v == BASELINE);
+    for t in &g.tasks {
+        let means: Vec<f64> = g.variants.iter().map(|v| mean(&bests(g.cell(t, v)))).collect();
+        let top = means.iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+        let base = bests(g.cell(t, BASELINE));
+        let cells: Vec<String> = g
+            .variants
+            .iter()
+            .zip(&means)
+            .map(|(v, &m)| {
+                let xs = bests(g.cell(t, v));
+                let mut c = mean_std(&xs);
+                if m == top && g.variants.len() > 1 {
+                    c = format!("**{c}**");
+                }
+                if v != BASELINE && has_base {
+                    match welch(&xs, &base) {
+                        Some(w) if !stars(w.p).is_empty() => {
+                            let _ = write!(c, " {}", stars(w.p).replace('*', r"\*"));
+                        }
+                        _ => {}
+                    }
+                }
+                let n = g.cell(t, v).len();
+                if xs.len() != n {
+                    let _ = write!(c, " ({} of {n} evaluated)", xs.len());
+                }
+                c
+            })
+            .collect();
+        let _ = writeln!(s, "| {} | {} |", task_title(t), cells.join(" | "));
+    }
+    if has_base {
+        let cells: Vec<String> = g
+            .variants
+            .iter()
+            .map(|v| {
+                figures.improvement.iter().find(|(x, _, _)| x == v).map_or(
+                    "–".into(),
+                    |&(_, x, n)| {
+                        if n == g.tasks.len() {
+                            percent(x)
+                        } else {
+                            format!("{} ({n} tasks)", percent(x))
+                        }
+                    },
+                )
+            })
+            .collect();
+        let _ = writeln!(s, "| improvement | {} |", cells.join(" | "));
+    }
+    s
+}
+
+/// The runtime table of a group (wall-clock minutes, mean ± std over seeds), in Markdown, with
+/// the overhead rows.
+pub fn runtime_table(g: &Group, figures: &GroupFigures) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "| task | {} |", g.variants.join(" | "));
+    let _ = writeln!(s, "|---|{}", "---:|".repeat(g.variants.len()));
+    for t in &g.tasks {
+        let cells: Vec<String> = g
+            .variants
+            .iter()
+            .map(|v| {
+                let xs: Vec<f64> =
+                    g.cell(t, v).iter().map(|r| r.minutes()).filter(|x| x.is_finite()).collect();
+                mean_std(&xs)
+            })
+            .collect();
+        let _ = writeln!(s, "| {} | {} |", task_title(t), cells.join(" | "));
+    }
+    if g.variants.iter().any(|v| v == BASELINE) {
+        for (label, rows) in [
+            ("overhead (wall clock)", &figures.overhead),
+            ("overhead (learning steps/s)", &figures.learn_overhead),
+        ] {
+            let cells: Vec<String> = g
+                .variants
+                .iter()
+                .map(|v| {
+                    rows.iter()
+                        .find(|(x, _, _)| x == v)
+                        .map_or("–".into(), |&(_, x, _)| percent(x))
+                })
+                .collect();
+            let _ = writeln!(s, "| {label} | {} |", cells.join(" | "));
+        }
+    }
+    s
+}

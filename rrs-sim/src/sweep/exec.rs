@@ -1,0 +1,127 @@
+//! One attempt at one run: start `train` fresh, or `train --resume` where the run has started,
+//! and read back what came of it. Shared by the local executor and the Slurm array tasks.
+use std::fs::OpenOptions;
+use std::io::Write as _;
+use std::path::Path;
+use std::process::{Command, ExitStatus, Stdio};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use super::layout::{FAILED, RUN_LOG, RUN_RECORD, RunState, train_files, write_atomic};
+use super::plan::Run;
+
+/// What a run's folder records about it: enough for an array task to start it alone.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
+pub struct RunRecord {
+    /// The training command that the flags are appended to.
+    pub train: Vec<String>,
+    /// The run.
+    pub run: Run,
+}
+
+impl RunRecord {
+    /// Reads `DIR/sweep-run.toml`.
+    ///
+    /// # Errors
+    /// When it is missing or unreadable.
+    pub fn load(run_dir: &Path) -> Result<Self> {
+        let path = run_dir.join(RUN_RECORD);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        toml::from_str(&text).with_context(|| format!("{} is not a run record", path.display()))
+    }
+
+    /// Writes `DIR/sweep-run.toml`, creating DIR.
+    ///
+    /// # Errors
+    /// When it cannot be written, or DIR holds the record of another run.
+    pub fn save(&self, run_dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(run_dir)
+            .with_context(|| format!("cannot create {}", run_dir.display()))?;
+        if let Ok(old) = Self::load(run_dir)
+            && old.run != self.run
+        {
+            bail!("{} holds another run's record", run_dir.display());
+        }
+        write_atomic(&run_dir.join(RUN_RECORD), &toml::to_string(self)?)
+    }
+}
+
+/// How an attempt starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// `train FLAGS --out DIR`.
+    Fresh,
+    /// `train --resume DIR`: the run's folder has train's config.
+    Resume,
+}
+
+/// The command of the next attempt at the run in `run_dir`, its output appended to the run's
+/// log, and how it starts.
+///
+/// # Errors
+/// When the log cannot be opened, or the training command is empty.
+pub fn command(record: &RunRecord, run_dir: &Path) -> Result<(Command, Start)> {
+    let Some((program, pre)) = record.train.split_first() else {
+        bail!("the training command is empty");
+    };
+    let mut cmd = Command::new(program);
+    cmd.args(pre);
+    let start = if run_dir.join(train_files::CONFIG).exists() {
+        cmd.arg("--resume").arg(run_dir);
+        Start::Resume
+    } else {
+        cmd.args(record.run.argv()).arg("--out").arg(run_dir);
+        Start::Fresh
+    };
+    let log_path = run_dir.join(RUN_LOG);
+    let mut log = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&log_path)
+        .with_context(|| format!("cannot open {}", log_path.display()))?;
+    let now = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    writeln!(log, "== rrs-sim sweep: attempt at unix time {now}: {cmd:?}")?;
+    cmd.stdin(Stdio::null()).stdout(log.try_clone()?).stderr(log);
+    // A stale marker of an earlier attempt would make this one look failed.
+    let _ = std::fs::remove_file(run_dir.join(FAILED));
+    Ok((cmd, start))
+}
+
+/// How an attempt ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Outcome {
+    /// Exited 0 and wrote its summary.
+    Finished,
+    /// Stopped on request (Ctrl-C); resumable.
+    Interrupted,
+    /// Anything else; the text says what, and is in the run's `sweep-failed` too.
+    Failed(String),
+}
+
+/// Reads what came of an attempt that exited with `status`; `stopped` says whether it was asked
+/// to stop. Writes `sweep-failed` for a failure.
+///
+/// # Errors
+/// When the failure marker cannot be written.
+pub fn conclude(run_dir: &Path, status: ExitStatus, stopped: bool) -> Result<Outcome> {
+    let state = RunState::of(run_dir);
+    let outcome = if state == RunState::Finished {
+        Outcome::Finished
+    } else if stopped {
+        Outcome::Interrupted
+    } else if status.success() {
+        Outcome::Failed(format!("exited 0 without writing {}", train_files::SUMMARY))
+    } else {
+        Outcome::Failed(format!("{status}"))
+    };
+    if let Outcome::Failed(why) = &outcome {
+        write_atomic(
+            &run_dir.join(FAILED),
+            &format!("{why} (log: {})\n", run_dir.join(RUN_LOG).display()),
+        )?;
+    }
+    Ok(outcome)
+}

@@ -1,0 +1,152 @@
+//! The folders of a sweep, the files that `rrs-sim train` leaves in a run's folder, and the state
+//! of a run read back from them.
+//!
+//! ```text
+//! OUT/sweep.toml            the manifest: name, training command, every run's id and flags
+//! OUT/plan.toml             the plan as given
+//! OUT/runs/ID/              one run: `train --out` points here
+//!     sweep-run.toml        the run's id and flags (what the report groups by)
+//!     train.log             the training command's stdout and stderr, appended per attempt
+//!     sweep-failed          present after a failed attempt: its exit status
+//!     (train's files)       metrics CSV, config, summary, checkpoints
+//! OUT/slurm/NAME.sbatch     the job-array script (Slurm executor)
+//! OUT/slurm/jobs.txt        the submitted job ids, one a line
+//! OUT/slurm/logs/           the array tasks' output
+//! ```
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::plan::Run;
+
+/// What `rrs-sim train --out DIR` writes into DIR (`crate::train::files` names the same files;
+/// a test checks that they agree); the only place this module spells these names.
+pub mod train_files {
+    /// The learning curve, one row per evaluation, with the columns below.
+    pub const METRICS_CSV: &str = "metrics.csv";
+    /// The run's configuration in binary form, written first: its presence means `--resume`
+    /// works.
+    pub const CONFIG: &str = "config.bin";
+    /// The final summary, written when the run is complete: its presence means finished.
+    pub const SUMMARY: &str = "summary.toml";
+    /// Environment steps so far.
+    pub const STEP: &str = "step";
+    /// Mean return of the evaluation episodes.
+    pub const EVAL_MEAN: &str = "eval_mean";
+    /// Standard deviation of the evaluation returns.
+    pub const EVAL_STD: &str = "eval_std";
+    /// Alpha of the RRS activation (empty for the other variants).
+    pub const ALPHA: &str = "alpha";
+    /// Standard deviation of the last training rewards (5,000 by default).
+    pub const REWARD_STD: &str = "reward_std";
+    /// Wall-clock seconds since the run started (summed over resumed attempts).
+    pub const WALL_S: &str = "wall_s";
+}
+
+/// The manifest file of a sweep folder.
+pub const MANIFEST: &str = "sweep.toml";
+/// A run's own record, inside its folder.
+pub const RUN_RECORD: &str = "sweep-run.toml";
+/// A run's log, inside its folder.
+pub const RUN_LOG: &str = "train.log";
+/// The marker of a failed attempt, inside a run's folder.
+pub const FAILED: &str = "sweep-failed";
+
+/// What a sweep folder holds about its runs.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+pub struct Manifest {
+    /// The plan's name.
+    pub name: String,
+    /// The training command that each run's flags are appended to.
+    pub train: Vec<String>,
+    /// The runs, in plan order (the Slurm array index is the position here).
+    pub runs: Vec<Run>,
+}
+
+impl Manifest {
+    /// Reads `DIR/sweep.toml`.
+    ///
+    /// # Errors
+    /// When it is missing or unreadable.
+    pub fn load(dir: &Path) -> Result<Self> {
+        let path = dir.join(MANIFEST);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!("cannot read {} (is {} a sweep folder?)", path.display(), dir.display())
+        })?;
+        toml::from_str(&text).with_context(|| format!("{} is not a sweep manifest", path.display()))
+    }
+
+    /// Writes `DIR/sweep.toml` (through a temporary file, so that a reader never sees half).
+    ///
+    /// # Errors
+    /// When it cannot be written.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        write_atomic(&dir.join(MANIFEST), &toml::to_string(self)?)
+    }
+}
+
+/// Writes a file through a temporary file beside it and a rename.
+///
+/// # Errors
+/// When either step fails.
+pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The folder of run `id` in sweep folder `dir`.
+pub fn run_dir(dir: &Path, id: &str) -> PathBuf {
+    dir.join("runs").join(id)
+}
+
+/// Where a run stands, read from its folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunState {
+    /// Nothing started yet.
+    Pending,
+    /// Started and not finished: `train --resume` continues it. The step of its last
+    /// evaluation, when it has one.
+    Partial(Option<u64>),
+    /// The last attempt failed; the text is what `sweep-failed` says.
+    Failed(String),
+    /// The summary is there.
+    Finished,
+}
+
+impl RunState {
+    /// Reads the state of the run whose folder is `dir`.
+    pub fn of(dir: &Path) -> Self {
+        if dir.join(train_files::SUMMARY).exists() {
+            return Self::Finished;
+        }
+        if let Ok(why) = std::fs::read_to_string(dir.join(FAILED)) {
+            return Self::Failed(why.trim().to_string());
+        }
+        if dir.join(train_files::CONFIG).exists() || dir.join(train_files::METRICS_CSV).exists() {
+            return Self::Partial(last_step(dir));
+        }
+        Self::Pending
+    }
+
+    /// A short word for tables.
+    pub fn word(&self) -> &'static str {
+        match self {
+            Self::Pending => "pending",
+            Self::Partial(_) => "partial",
+            Self::Failed(_) => "failed",
+            Self::Finished => "finished",
+        }
+    }
+}
+
+/// The step of the last row of a run's metrics CSV.
+pub fn last_step(dir: &Path) -> Option<u64> {
+    let text = std::fs::read_to_string(dir.join(train_files::METRICS_CSV)).ok()?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header = lines.next()?;
+    let col = header.split(',').position(|h| h.trim() == train_files::STEP)?;
+    let last = lines.next_back()?;
+    last.split(',').nth(col)?.trim().parse::<f64>().ok().map(|s| s as u64)
+}

@@ -1,0 +1,222 @@
+//! Sweeps: a plan of runs ([`plan`]), run on this machine ([`local`]) or as a Slurm job array
+//! ([`slurm`]), each run in its own folder ([`layout`]), started or resumed by [`exec`].
+//!
+//! The runs are `rrs-sim train` processes (this binary's path, unless the plan names another
+//! command), so nothing here depends on the learner's insides: only on the files that `train`
+//! leaves in its `--out` folder ([`layout::train_files`]).
+pub mod exec;
+pub mod layout;
+pub mod local;
+pub mod plan;
+pub mod slurm;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{Context, Result, bail};
+
+use exec::{Outcome, RunRecord};
+use layout::{Manifest, RunState, run_dir};
+use plan::{Executor, Plan};
+
+/// Arguments of `rrs-sim sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    /// The plan file (TOML; see `rrs-sim/README.md`, "Sweeps").
+    #[arg(value_name = "PLAN", required_unless_present_any = ["status", "run_one"])]
+    pub plan: Option<PathBuf>,
+    /// The sweep folder: one folder per run under DIR/runs/. Re-running the same command skips
+    /// finished runs and resumes unfinished ones.
+    #[arg(long, value_name = "DIR", required_unless_present = "status")]
+    pub out: Option<PathBuf>,
+    /// Where the runs execute (default: the plan's `executor`, else local).
+    #[arg(long, value_enum)]
+    pub executor: Option<Executor>,
+    /// Local executor: this many worker processes (default: the plan's, else the CPU count).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// Slurm executor: write the job script, but do not submit it.
+    #[arg(long)]
+    pub no_submit: bool,
+    /// Print the state of every run in the sweep folder DIR (and, for Slurm sweeps, the queue's).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["plan", "out", "run_one"])]
+    pub status: Option<PathBuf>,
+    /// Run the run ID of the sweep folder --out, in the foreground (what a Slurm array task does).
+    #[arg(long, value_name = "ID", conflicts_with = "plan", hide = true)]
+    pub run_one: Option<String>,
+}
+
+/// The training command of runs whose plan names none: this binary's `train`.
+///
+/// # Errors
+/// When the path of this executable cannot be found.
+pub fn default_train() -> Result<Vec<String>> {
+    let exe = std::env::current_exe().context("cannot find the path of this executable")?;
+    Ok(vec![exe.display().to_string(), "train".into()])
+}
+
+/// Makes the sweep folder for `plan`: the manifest, the plan's copy, and each run's folder and
+/// record. Returns the manifest.
+///
+/// # Errors
+/// When a file cannot be written, or a run's folder holds another run.
+pub fn prepare(plan: &Plan, plan_text: &str, dir: &Path) -> Result<Manifest> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let train = match &plan.train {
+        Some(t) if !t.is_empty() => t.clone(),
+        Some(_) => bail!("the plan's `train` command is empty"),
+        None => default_train()?,
+    };
+    let manifest = Manifest { name: plan.name.clone(), train: train.clone(), runs: plan.runs()? };
+    for run in &manifest.runs {
+        RunRecord { train: train.clone(), run: run.clone() }.save(&run_dir(dir, &run.id))?;
+    }
+    layout::write_atomic(&dir.join("plan.toml"), plan_text)?;
+    manifest.save(dir)?;
+    Ok(manifest)
+}
+
+/// Every run of the sweep folder `dir` with its state, in plan order.
+///
+/// # Errors
+/// When `dir` has no manifest.
+pub fn status(dir: &Path) -> Result<Vec<(String, RunState)>> {
+    let manifest = Manifest::load(dir)?;
+    Ok(manifest.runs.iter().map(|r| (r.id.clone(), RunState::of(&run_dir(dir, &r.id)))).collect())
+}
+
+/// The text of `--status`: one line per run, then the counts.
+///
+/// # Errors
+/// When `dir` has no manifest.
+pub fn status_text(dir: &Path) -> Result<String> {
+    use std::fmt::Write as _;
+    let runs = status(dir)?;
+    let queue = slurm::queue_states(dir).unwrap_or_default();
+    let mut s = String::new();
+    let mut counts = std::collections::BTreeMap::new();
+    for (id, state) in &runs {
+        *counts.entry(state.word()).or_insert(0) += 1;
+        let detail = match state {
+            RunState::Partial(Some(step)) => format!(" at step {step}"),
+            RunState::Failed(why) => format!(": {why}"),
+            _ => String::new(),
+        };
+        let queued = queue.get(id).map_or(String::new(), |q| format!(" [slurm: {q}]"));
+        let _ = writeln!(s, "{:<9} {id}{detail}{queued}", state.word());
+    }
+    let counts: Vec<String> = counts.iter().map(|(w, n)| format!("{n} {w}")).collect();
+    let _ = writeln!(s, "{} runs: {}", runs.len(), counts.join(", "));
+    Ok(s)
+}
+
+/// Runs one run of a sweep folder in the foreground, passing SIGINT/SIGTERM on to it.
+fn run_one(dir: &Path, id: &str) -> Result<()> {
+    let rd = run_dir(dir, id);
+    if RunState::of(&rd) == RunState::Finished {
+        eprintln!("rrs-sim sweep: {id} has finished already");
+        return Ok(());
+    }
+    let record = RunRecord::load(&rd)?;
+    let (mut cmd, start) = exec::command(&record, &rd)?;
+    let mut child = cmd.spawn().with_context(|| format!("cannot start {:?}", record.train))?;
+    eprintln!("rrs-sim sweep: {id}: {start:?}, log {}", rd.join(layout::RUN_LOG).display());
+    let stop = Arc::new(AtomicUsize::new(0));
+    let (pid, flag) = (child.id(), stop.clone());
+    // Slurm's time limit and scancel send SIGTERM: pass it on, so that the run can stop cleanly.
+    let _ = ctrlc::set_handler(move || {
+        flag.fetch_add(1, Ordering::SeqCst);
+        let _ = nix::sys::signal::kill(
+            nix::unistd::Pid::from_raw(pid as i32),
+            nix::sys::signal::Signal::SIGINT,
+        );
+    });
+    let status = child.wait()?;
+    match exec::conclude(&rd, status, stop.load(Ordering::SeqCst) > 0)? {
+        Outcome::Finished => Ok(()),
+        Outcome::Interrupted => bail!("{id} was stopped; it resumes at the next attempt"),
+        Outcome::Failed(why) => bail!("{id} failed: {why}"),
+    }
+}
+
+/// `rrs-sim sweep`.
+///
+/// # Errors
+/// When the plan is invalid, a run failed or was interrupted, or Slurm refused the job.
+pub fn main(args: &SweepArgs) -> Result<()> {
+    if let Some(dir) = &args.status {
+        print!("{}", status_text(dir)?);
+        return Ok(());
+    }
+    let dir = args.out.as_deref().context("--out DIR is needed")?;
+    if let Some(id) = &args.run_one {
+        return run_one(dir, id);
+    }
+    let plan_path = args.plan.as_deref().context("a PLAN file is needed")?;
+    let plan = Plan::load(plan_path)?;
+    let text = std::fs::read_to_string(plan_path)?;
+    let manifest = prepare(&plan, &text, dir)?;
+    let todo: Vec<String> = manifest
+        .runs
+        .iter()
+        .filter(|r| RunState::of(&run_dir(dir, &r.id)) != RunState::Finished)
+        .map(|r| r.id.clone())
+        .collect();
+    let n = manifest.runs.len();
+    eprintln!("rrs-sim sweep: {n} runs in {}, {} to do", dir.display(), todo.len());
+    match args.executor.unwrap_or(plan.executor) {
+        Executor::Local => {
+            let workers = args
+                .workers
+                .or(plan.local.workers)
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let stop = Arc::new(AtomicUsize::new(0));
+            let flag = stop.clone();
+            ctrlc::set_handler(move || {
+                flag.fetch_add(1, Ordering::SeqCst);
+            })
+            .context("cannot install the Ctrl-C handler")?;
+            let s = local::run(dir, &manifest, workers, &stop, local::Progress::auto())?;
+            eprintln!(
+                "rrs-sim sweep: {} finished now, {} before; {} failed, {} interrupted, {} not started",
+                s.finished.len(),
+                s.skipped,
+                s.failed.len(),
+                s.interrupted.len(),
+                s.not_started
+            );
+            for (id, why) in &s.failed {
+                eprintln!("rrs-sim sweep: FAILED {id}: {why}");
+            }
+            if !s.interrupted.is_empty() || s.not_started > 0 {
+                bail!("stopped; run the same command again to resume");
+            }
+            if !s.failed.is_empty() {
+                bail!("{} run(s) failed; run the same command again to retry them", s.failed.len());
+            }
+            Ok(())
+        }
+        Executor::Slurm => {
+            if todo.is_empty() {
+                eprintln!("rrs-sim sweep: every run has finished; nothing to submit");
+                return Ok(());
+            }
+            let exe = std::env::current_exe().context("cannot find the path of this executable")?;
+            let dir = std::path::absolute(dir)?;
+            let script = slurm::write_script(&plan.name, &dir, &exe, &todo, &plan.slurm)?;
+            if args.no_submit {
+                eprintln!("rrs-sim sweep: wrote {} (not submitted)", script.display());
+                return Ok(());
+            }
+            let job = slurm::submit(&dir, &script, &todo)?;
+            eprintln!(
+                "rrs-sim sweep: submitted job {job} ({} array tasks, {}); `rrs-sim sweep --status {}` tells how far it got",
+                todo.len(),
+                script.display(),
+                dir.display()
+            );
+            Ok(())
+        }
+    }
+}

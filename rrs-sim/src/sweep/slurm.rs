@@ -1,0 +1,179 @@
+//! The Slurm executor: one `sbatch` job array, one array task per unfinished run.
+//!
+//! The script lists the runs' ids; array task `i` runs `rrs-sim sweep --run-one ID --out DIR` for
+//! the `i`-th, which starts or resumes that run exactly as a local worker would. So this binary
+//! and the sweep folder must be on a file system that the compute nodes share. `squeue` tells
+//! what is queued or running; the run folders tell what finished ([`super::status`]).
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, Result, bail};
+
+use super::layout::write_atomic;
+use super::plan::SlurmConfig;
+
+/// `'text'` for bash, with any `'` inside escaped.
+fn quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', r"'\''"))
+}
+
+/// The job-array script that runs `ids` of the sweep folder `dir` with the binary `exe`.
+pub fn script(name: &str, dir: &Path, exe: &Path, ids: &[String], cfg: &SlurmConfig) -> String {
+    let logs = dir.join("slurm").join("logs");
+    let mut s = String::from("#!/bin/bash\n");
+    let mut opt = |line: String| {
+        let _ = writeln!(s, "#SBATCH {line}");
+    };
+    opt(format!("--job-name={name}"));
+    let limit = cfg.max_parallel.map_or(String::new(), |n| format!("%{n}"));
+    opt(format!("--array=0-{}{limit}", ids.len().saturating_sub(1)));
+    opt(format!("--output={}", logs.join("%A_%a.out").display()));
+    opt(format!("--time={}", cfg.time));
+    opt("--ntasks=1".into());
+    opt(format!("--cpus-per-task={}", cfg.cpus_per_task));
+    opt(format!("--mem={}", cfg.mem));
+    if let Some(p) = &cfg.partition {
+        opt(format!("--partition={p}"));
+    }
+    for extra in &cfg.extra {
+        opt(extra.clone());
+    }
+    s.push_str("# Written by `rrs-sim sweep`: one array task per run that had not finished.\n");
+    s.push_str("set -euo pipefail\nIDS=(\n");
+    for id in ids {
+        let _ = writeln!(s, "  {}", quote(id));
+    }
+    s.push_str(")\n");
+    let _ = writeln!(
+        s,
+        "exec {} sweep --run-one \"${{IDS[$SLURM_ARRAY_TASK_ID]}}\" --out {}",
+        quote(&exe.display().to_string()),
+        quote(&dir.display().to_string())
+    );
+    s
+}
+
+/// Writes the script to `DIR/slurm/NAME.sbatch` (and makes `DIR/slurm/logs/`).
+///
+/// # Errors
+/// When the files cannot be written, or there is no run.
+pub fn write_script(
+    name: &str,
+    dir: &Path,
+    exe: &Path,
+    ids: &[String],
+    cfg: &SlurmConfig,
+) -> Result<PathBuf> {
+    if ids.is_empty() {
+        bail!("no run to submit");
+    }
+    let slurm = dir.join("slurm");
+    std::fs::create_dir_all(slurm.join("logs"))
+        .with_context(|| format!("cannot create {}", slurm.display()))?;
+    let path = slurm.join(format!("{name}.sbatch"));
+    write_atomic(&path, &script(name, dir, exe, ids, cfg))?;
+    Ok(path)
+}
+
+/// Submits the script with `sbatch --parsable`, records the job id and its runs in
+/// `DIR/slurm/jobs.tsv` (job id, array index, run id) and returns the job id.
+///
+/// # Errors
+/// When `sbatch` is missing or refuses the script.
+pub fn submit(dir: &Path, script: &Path, ids: &[String]) -> Result<String> {
+    let out = Command::new("sbatch").arg("--parsable").arg(script).output().with_context(
+        || "cannot run `sbatch` (is Slurm installed? Debian: apt-get install slurm-client)",
+    )?;
+    if !out.status.success() {
+        bail!(
+            "sbatch {}: {}: {}",
+            script.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    // `--parsable` prints "jobid" or "jobid;cluster".
+    let text = String::from_utf8_lossy(&out.stdout);
+    let job = text.trim().split(';').next().unwrap_or("").to_string();
+    if job.is_empty() || !job.chars().all(|c| c.is_ascii_digit()) {
+        bail!("sbatch printed {text:?}, not a job id");
+    }
+    let jobs = dir.join("slurm").join("jobs.tsv");
+    let mut lines = std::fs::read_to_string(&jobs).unwrap_or_default();
+    for (i, id) in ids.iter().enumerate() {
+        let _ = writeln!(lines, "{job}\t{i}\t{id}");
+    }
+    write_atomic(&jobs, &lines)?;
+    Ok(job)
+}
+
+/// The queue's word for each run that a recorded job array still holds (`PENDING`, `RUNNING`,
+/// ...), by run id; `None` when there is no record or `squeue` cannot be run.
+pub fn queue_states(dir: &Path) -> Option<HashMap<String, String>> {
+    let jobs = std::fs::read_to_string(dir.join("slurm").join("jobs.tsv")).ok()?;
+    let mut by_task = HashMap::new();
+    let mut job_ids = Vec::new();
+    for line in jobs.lines() {
+        let mut f = line.split('\t');
+        if let (Some(job), Some(i), Some(id)) = (f.next(), f.next(), f.next()) {
+            by_task.insert(format!("{job}_{i}"), id.to_string());
+            if !job_ids.contains(&job) {
+                job_ids.push(job);
+            }
+        }
+    }
+    let out = Command::new("squeue")
+        .args(["-h", "-r", "-o", "%i|%T", "-j"])
+        .arg(job_ids.join(","))
+        .output()
+        .ok()?;
+    // squeue exits non-zero when none of the jobs is known any more: nothing is queued.
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut states = HashMap::new();
+    for line in text.lines() {
+        if let Some((task, state)) = line.trim().split_once('|')
+            && let Some(id) = by_task.get(task)
+        {
+            states.insert(id.clone(), state.to_string());
+        }
+    }
+    Some(states)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn script_has_the_resources_and_one_task_per_run() {
+        let cfg = SlurmConfig {
+            time: "01:30:00".into(),
+            cpus_per_task: 2,
+            mem: "3G".into(),
+            partition: Some("gpu".into()),
+            max_parallel: Some(4),
+            extra: vec!["--account=rl".into()],
+        };
+        let ids = vec!["a-1".to_string(), "b'2".to_string(), "c".to_string()];
+        let s = script("study", Path::new("/sw/out"), Path::new("/bin/rrs sim"), &ids, &cfg);
+        for line in [
+            "#SBATCH --job-name=study",
+            "#SBATCH --array=0-2%4",
+            "#SBATCH --output=/sw/out/slurm/logs/%A_%a.out",
+            "#SBATCH --time=01:30:00",
+            "#SBATCH --cpus-per-task=2",
+            "#SBATCH --mem=3G",
+            "#SBATCH --partition=gpu",
+            "#SBATCH --account=rl",
+            "  'b'\\''2'",
+            "exec '/bin/rrs sim' sweep --run-one \"${IDS[$SLURM_ARRAY_TASK_ID]}\" --out '/sw/out'",
+        ] {
+            assert!(s.lines().any(|l| l == line), "missing {line:?} in\n{s}");
+        }
+        // Every #SBATCH line comes before the first command, as sbatch requires.
+        let first_cmd = s.lines().position(|l| l.starts_with("set ")).unwrap();
+        assert!(s.lines().skip(first_cmd).all(|l| !l.starts_with("#SBATCH")));
+    }
+}

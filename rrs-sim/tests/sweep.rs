@@ -1,0 +1,215 @@
+//! `rrs-sim sweep` with the local executor, end to end through the binary: expansion into run
+//! folders, workers, skipping finished runs, retrying failed ones with `--resume`, Ctrl-C.
+//!
+//! The runs are `tests/fixtures/stand-in-train.sh`, a shell stand-in with `rrs-sim train`'s
+//! folder contract (it learns nothing), so that these tests take seconds.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_rrs-sim")
+}
+
+fn stand_in() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/stand-in-train.sh")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rrs-sweep-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn plan(dir: &Path, fixed_extra: &str) -> PathBuf {
+    let text = format!(
+        "name = \"test\"\ntrain = [\"bash\", {:?}]\n[grid]\ntask = [\"hopper\", \"halfcheetah\"]\n\
+         shaping = [\"none\", \"rrs:auto\"]\nseed = [0, 1]\n[fixed]\nsteps = 1000\neval_every = 250\n{fixed_extra}",
+        stand_in().display().to_string()
+    );
+    let p = dir.join("plan.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn sweep(args: &[&str]) -> Output {
+    Command::new(bin()).arg("sweep").args(args).stdin(Stdio::null()).output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+fn run_dirs(out: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<_> =
+        std::fs::read_dir(out.join("runs")).unwrap().map(|e| e.unwrap().path()).collect();
+    v.sort();
+    v
+}
+
+fn attempts(run: &Path) -> Vec<String> {
+    std::fs::read_to_string(run.join("train.log"))
+        .unwrap_or_default()
+        .lines()
+        .filter(|l| l.starts_with("== rrs-sim sweep: attempt"))
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn runs_every_run_then_skips_them() {
+    let d = tmp("skip");
+    let p = plan(&d, "");
+    let out = d.join("out");
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "2"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let runs = run_dirs(&out);
+    assert_eq!(runs.len(), 8, "2 tasks x 2 variants x 2 seeds");
+    for r in &runs {
+        assert!(r.join("summary.toml").exists(), "{}: {}", r.display(), text(&o));
+        let csv = std::fs::read_to_string(r.join("metrics.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 5, "{csv}");
+        assert_eq!(attempts(r).len(), 1);
+        assert!(attempts(r)[0].contains("\"--out\""), "{:?}", attempts(r));
+        // The run's folder name is its id, which the record repeats.
+        let record = std::fs::read_to_string(r.join("sweep-run.toml")).unwrap();
+        assert!(record.contains(r.file_name().unwrap().to_str().unwrap()));
+    }
+    // Plain progress lines when stderr is no terminal.
+    assert!(text(&o).contains("finished"), "{}", text(&o));
+
+    let st = sweep(&["--status", out.to_str().unwrap()]);
+    assert!(st.status.success());
+    assert!(text(&st).contains("8 runs: 8 finished"), "{}", text(&st));
+
+    // The same command again starts nothing.
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("8 runs in"), "{}", text(&o));
+    assert!(text(&o).contains("0 to do"), "{}", text(&o));
+    for r in &runs {
+        assert_eq!(attempts(r).len(), 1, "{} was started again", r.display());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_failed_run_is_reported_and_resumed_by_the_next_sweep() {
+    let d = tmp("fail");
+    let p = plan(&d, "fail_once = true\n");
+    let out = d.join("out");
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "3"]);
+    assert!(!o.status.success(), "every run fails once: {}", text(&o));
+    assert!(text(&o).contains("8 run(s) failed"), "{}", text(&o));
+    let st = sweep(&["--status", out.to_str().unwrap()]);
+    assert!(text(&st).contains("8 runs: 8 failed"), "{}", text(&st));
+    assert!(text(&st).contains("exit status: 3"), "{}", text(&st));
+
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "3"]);
+    assert!(o.status.success(), "{}", text(&o));
+    for r in run_dirs(&out) {
+        let a = attempts(&r);
+        assert_eq!(a.len(), 2, "{a:?}");
+        assert!(a[1].contains("\"--resume\""), "{a:?}");
+        assert!(!r.join("sweep-failed").exists());
+        assert!(r.join("summary.toml").exists());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn ctrl_c_stops_every_run_and_the_next_sweep_resumes_them() {
+    let d = tmp("ctrlc");
+    // 8 runs of 4 evaluations, 0.4 s each: about 6.4 s with 2 workers unless stopped.
+    let p = plan(&d, "sleep = 0.4\n");
+    let out = d.join("out");
+    let mut child = Command::new(bin())
+        .args(["sweep", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "2"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until two runs have written an evaluation.
+    let t0 = Instant::now();
+    loop {
+        let rows = std::fs::read_dir(out.join("runs"))
+            .map(|rd| {
+                rd.filter_map(|e| {
+                    std::fs::read_to_string(e.unwrap().path().join("metrics.csv")).ok()
+                })
+                .filter(|csv| csv.lines().count() >= 2)
+                .count()
+            })
+            .unwrap_or(0);
+        if rows >= 2 {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(30), "no run got going");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(child.id() as i32),
+        nix::sys::signal::Signal::SIGINT,
+    )
+    .unwrap();
+    let stopped_at = Instant::now();
+    let status = child.wait().unwrap();
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert!(!status.success(), "{err}");
+    assert!(
+        stopped_at.elapsed() < Duration::from_secs(5),
+        "took {:?} to stop",
+        stopped_at.elapsed()
+    );
+    assert!(err.contains("stopping: SIGINT to 2 training process(es)"), "{err}");
+    assert!(err.contains("run the same command again to resume"), "{err}");
+    let runs = run_dirs(&out);
+    let finished = runs.iter().filter(|r| r.join("summary.toml").exists()).count();
+    assert!(finished < 8, "the sweep should have been stopped early: {err}");
+    // No stand-in is left running: each stopped at its evaluation, with its own line.
+    let stopped = runs
+        .iter()
+        .filter(|r| {
+            std::fs::read_to_string(r.join("train.log"))
+                .unwrap_or_default()
+                .contains("stopped at step")
+        })
+        .count();
+    assert_eq!(stopped, 2, "{err}");
+    for r in &runs {
+        assert!(!r.join("sweep-failed").exists(), "an interrupted run is not a failed one");
+    }
+
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "2"]);
+    assert!(o.status.success(), "{}", text(&o));
+    for r in &runs {
+        assert!(r.join("summary.toml").exists());
+        let csv = std::fs::read_to_string(r.join("metrics.csv")).unwrap();
+        let steps: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+        assert_eq!(
+            steps,
+            ["250", "500", "750", "1000"],
+            "{}: no row lost or repeated",
+            r.display()
+        );
+    }
+    let resumed =
+        runs.iter().filter(|r| attempts(r).last().unwrap().contains("\"--resume\"")).count();
+    assert_eq!(resumed, 2, "the two interrupted runs resume");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_bad_plan_is_refused_before_anything_starts() {
+    let d = tmp("bad");
+    let p = d.join("plan.toml");
+    std::fs::write(&p, "name = \"x\"\n[grid]\nseed = [0, 0]\n").unwrap();
+    let o = sweep(&[p.to_str().unwrap(), "--out", d.join("out").to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o).contains("two runs have the id"), "{}", text(&o));
+    assert!(!d.join("out").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
