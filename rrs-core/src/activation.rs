@@ -109,6 +109,12 @@ fn g_work<W: Real>(u: W) -> W {
 /// ```
 #[inline]
 pub fn g_rational<T: Real>(u: T) -> T {
+    u.g_rational_kernel()
+}
+
+/// [`g_rational`] by the generic algorithm in the working type.
+#[inline]
+pub(crate) fn g_rational_generic<T: Real>(u: T) -> T {
     T::from_work(g_work(u.to_work())).max(T::TINY)
 }
 
@@ -124,6 +130,12 @@ pub fn g<T: Real>(u: T, activation: Activation) -> T {
 /// `sigmoid(u) = 1 / (1 + e^-u)` without an `exp` call (same `e^-|u|` as [`g_rational`]).
 #[inline]
 pub fn sigmoid_rational<T: Real>(u: T) -> T {
+    u.sigmoid_rational_kernel()
+}
+
+/// [`sigmoid_rational`] by the generic algorithm in the working type.
+#[inline]
+pub(crate) fn sigmoid_rational_generic<T: Real>(u: T) -> T {
     let w = u.to_work();
     let e = exp_neg_abs(w);
     let numerator = if w >= <T::Work as Real>::ZERO { <T::Work as Real>::ONE } else { e };
@@ -161,13 +173,24 @@ pub fn f_alpha<T: Real>(x: T, alpha: T, activation: Activation) -> T {
 /// `1 / alpha` in the working type, as [`f_alpha_inv`] takes it.
 #[inline]
 pub fn inverse<T: Real>(alpha: T) -> T::Work {
-    <T::Work as Real>::ONE.sat_div(alpha.to_work())
+    alpha.inverse_work()
 }
 
 /// [`f_alpha`] with `1 / alpha` computed beforehand (by [`inverse`]): a multiplication instead
 /// of a division per reward, for the hot path where alpha changes rarely.
 #[inline]
 pub fn f_alpha_inv<T: Real>(x: T, alpha: T, inv_alpha: T::Work, activation: Activation) -> T {
+    T::f_alpha_kernel(x, alpha, inv_alpha, activation)
+}
+
+/// [`f_alpha_inv`] by the generic algorithm in the working type.
+#[inline]
+pub(crate) fn f_alpha_inv_generic<T: Real>(
+    x: T,
+    alpha: T,
+    inv_alpha: T::Work,
+    activation: Activation,
+) -> T {
     let u = x.to_work().sat_mul(alpha.to_work());
     let g = match activation {
         Activation::Exact => u.g_exact(),

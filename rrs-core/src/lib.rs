@@ -9,6 +9,8 @@ mod defmt;
 mod error;
 pub mod normalize;
 pub mod num;
+#[cfg(feature = "fixed")]
+mod q16;
 mod shaper;
 pub mod stats;
 #[cfg(feature = "fixed")]

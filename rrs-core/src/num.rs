@@ -103,6 +103,36 @@ pub trait Real: Copy + PartialOrd + core::fmt::Debug + sealed::Sealed + 'static 
     fn recip_1_2(self) -> Self;
     /// `sigmoid(u) * softplus(u)` by libm (floats); fixed point falls back to the rational form.
     fn g_exact(self) -> Self;
+    /// `1 / self` in the working type ([`inverse`](crate::activation::inverse)).
+    #[doc(hidden)]
+    #[inline]
+    fn inverse_work(self) -> Self::Work {
+        <Self::Work as Real>::ONE.sat_div(self.to_work())
+    }
+    /// The rational `g` ([`g_rational`](crate::activation::g_rational)): by default the
+    /// generic algorithm in the working type; `I16F16` has integer kernels.
+    #[doc(hidden)]
+    #[inline]
+    fn g_rational_kernel(self) -> Self {
+        crate::activation::g_rational_generic(self)
+    }
+    /// The rational sigmoid ([`sigmoid_rational`](crate::activation::sigmoid_rational)).
+    #[doc(hidden)]
+    #[inline]
+    fn sigmoid_rational_kernel(self) -> Self {
+        crate::activation::sigmoid_rational_generic(self)
+    }
+    /// [`f_alpha_inv`](crate::activation::f_alpha_inv).
+    #[doc(hidden)]
+    #[inline]
+    fn f_alpha_kernel(
+        x: Self,
+        alpha: Self,
+        inv_alpha: Self::Work,
+        activation: crate::activation::Activation,
+    ) -> Self {
+        crate::activation::f_alpha_inv_generic(x, alpha, inv_alpha, activation)
+    }
     /// `1 / (1 + e^-u)` by libm (floats); fixed point falls back to the rational form.
     fn sigmoid_exact(self) -> Self;
 }
@@ -253,12 +283,15 @@ impl_float!(f64, u64, 1023, 52, f64_const);
 #[cfg(feature = "fixed")]
 mod fixed_impls {
     use super::*;
-    use crate::stats::moments::ExactMoments;
-    use crate::stats::sum::ExactSum;
+    use crate::stats::moments::{ExactMoments, ExactMoments32};
+    use crate::stats::sum::{ExactSum, ExactSum64};
     use fixed::types::{I16F16, I32F32};
 
     macro_rules! impl_fixed {
-        ($t:ident, $bits:ty, $frac:expr, $work:ty, $round_half:expr, $conv:ident) => {
+        (
+            $t:ident, $bits:ty, $frac:expr, $work:ty, $round_half:expr, $conv:ident,
+            $moments:ty, $sum:ty
+        ) => {
             /// Compile-time conversion of a coefficient, rounding to nearest.
             const fn $conv(x: f64) -> $t {
                 let y = x * (1u64 << $frac) as f64;
@@ -282,8 +315,8 @@ mod fixed_impls {
             }
 
             impl Real for $t {
-                type Moments = ExactMoments<$t>;
-                type Sum = ExactSum<$t>;
+                type Moments = $moments;
+                type Sum = $sum;
                 type Work = $work;
 
                 const NAME: &'static str = stringify!($t);
@@ -346,6 +379,12 @@ mod fixed_impls {
                         } else {
                             $t::ZERO
                         }
+                    } else if <$bits>::BITS == 32 {
+                        // Without the compiler's 64-bit division: see `q16::sat_div`.
+                        $t::from_bits(crate::q16::sat_div(
+                            self.to_bits() as i32,
+                            rhs.to_bits() as i32,
+                        ) as $bits)
                     } else if <$bits>::BITS == 64 {
                         // Without the `fixed` crate's 128-bit division (large on 32-bit
                         // cores): same result, see `wide::sat_div_frac`.
@@ -410,6 +449,51 @@ mod fixed_impls {
                     crate::activation::g_rational(self)
                 }
                 #[inline]
+                fn inverse_work(self) -> $work {
+                    if <$bits>::BITS == 32 {
+                        <$work>::from_bits(crate::q16::inverse(self.to_bits() as i32))
+                    } else {
+                        <$work>::ONE.sat_div(self.to_work())
+                    }
+                }
+                #[inline]
+                fn g_rational_kernel(self) -> Self {
+                    if <$bits>::BITS == 32 {
+                        $t::from_bits(crate::q16::g(self.to_bits() as i32) as $bits)
+                    } else {
+                        crate::activation::g_rational_generic(self)
+                    }
+                }
+                #[inline]
+                fn sigmoid_rational_kernel(self) -> Self {
+                    if <$bits>::BITS == 32 {
+                        $t::from_bits(crate::q16::sigmoid(self.to_bits() as i32) as $bits)
+                    } else {
+                        crate::activation::sigmoid_rational_generic(self)
+                    }
+                }
+                #[inline]
+                fn f_alpha_kernel(
+                    x: Self,
+                    alpha: Self,
+                    inv_alpha: $work,
+                    activation: crate::activation::Activation,
+                ) -> Self {
+                    if <$bits>::BITS == 32 {
+                        // Every evaluation is the rational one in fixed point.
+                        let (x, a) = (x.to_bits() as i32, alpha.to_bits() as i32);
+                        if a <= 0 {
+                            // Outside the domain (alpha > 0): the smallest value, as before.
+                            return $t::DELTA;
+                        }
+                        let u = i64::from(x) * i64::from(a);
+                        let inv = inv_alpha.to_bits().max(0) as u64;
+                        $t::from_bits(crate::q16::f_alpha(x, u, inv) as $bits)
+                    } else {
+                        crate::activation::f_alpha_inv_generic(x, alpha, inv_alpha, activation)
+                    }
+                }
+                #[inline]
                 fn sigmoid_exact(self) -> Self {
                     crate::activation::sigmoid_rational(self)
                 }
@@ -417,6 +501,6 @@ mod fixed_impls {
         };
     }
 
-    impl_fixed!(I16F16, i32, 16, I32F32, 1 << 15, i16f16_const);
-    impl_fixed!(I32F32, i64, 32, I32F32, 0, i32f32_const);
+    impl_fixed!(I16F16, i32, 16, I32F32, 1 << 15, i16f16_const, ExactMoments32, ExactSum64);
+    impl_fixed!(I32F32, i64, 32, I32F32, 0, i32f32_const, ExactMoments<I32F32>, ExactSum<I32F32>);
 }

@@ -281,3 +281,44 @@ fn exact_moments_variance_is_floored() {
     assert_eq!(m.variance_raw(), Some(4));
     assert_eq!(m.std(), I16F16::from_bits(2));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// I16F16's 64/96-bit sums give exactly the results of the 128-bit ones.
+    #[test]
+    fn i16f16_narrow_sums_equal_i128_sums(
+        raw in prop::collection::vec(prop_oneof![any::<i32>(), -1i32 << 20..1 << 20, Just(i32::MIN), Just(i32::MAX)], 0..80),
+        split in 0usize..80,
+    ) {
+        use rrs_core::stats::moments::{ExactMoments, ExactMoments32};
+        let xs: Vec<I16F16> = raw.iter().map(|&b| I16F16::from_bits(b)).collect();
+        let split = split.min(xs.len());
+        let (mut narrow, mut wide) = (ExactMoments32::EMPTY, ExactMoments::<I16F16>::EMPTY);
+        let same = |n: &ExactMoments32, w: &ExactMoments<I16F16>| -> Result<(), TestCaseError> {
+            prop_assert_eq!(n.count(), w.count());
+            prop_assert_eq!(n.mean_std(), w.mean_std());
+            prop_assert_eq!((n.mean(), n.std(), n.variance()), (w.mean(), w.std(), w.variance()));
+            prop_assert_eq!(n.variance_raw().map(u128::from), w.variance_raw());
+            Ok(())
+        };
+        for &x in &xs[..split] {
+            narrow.push(x);
+            wide.push(x);
+            same(&narrow, &wide)?;
+        }
+        let (mut narrow_b, mut wide_b) = (ExactMoments32::of_slice(&xs[split..]), ExactMoments::<I16F16>::of_slice(&xs[split..]));
+        same(&narrow_b, &wide_b)?;
+        narrow.merge(&narrow_b);
+        wide.merge(&wide_b);
+        same(&narrow, &wide)?;
+        for &x in xs[split..].iter().rev() {
+            narrow.pop(x);
+            wide.pop(x);
+            narrow_b.pop(x);
+            wide_b.pop(x);
+            same(&narrow, &wide)?;
+        }
+        same(&narrow_b, &wide_b)?;
+    }
+}

@@ -78,3 +78,31 @@ impl<T: Fixed> Sum<T> for ExactSum<T> {
         T::from_raw(crate::stats::moments::div_round(self.raw, u64::from(n)))
     }
 }
+
+/// Exact `I16F16` sum: the raw values added in an `i64`, saturating. Exact for every window of
+/// the adaptive rule (each term is at most `2^31` raw, a window at most `2^32 - 1` steps).
+#[cfg(feature = "fixed")]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ExactSum64 {
+    raw: i64,
+}
+
+#[cfg(feature = "fixed")]
+impl Sum<fixed::types::I16F16> for ExactSum64 {
+    const ZERO: Self = Self { raw: 0 };
+
+    #[inline]
+    fn add(&mut self, x: fixed::types::I16F16) {
+        self.raw = self.raw.saturating_add(i64::from(x.to_bits()));
+    }
+
+    #[inline]
+    fn div_count(&self, n: u32) -> fixed::types::I16F16 {
+        if n == 0 {
+            return fixed::types::I16F16::ZERO;
+        }
+        let q = crate::q16::div_round(self.raw, n);
+        fixed::types::I16F16::from_bits(q.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32)
+    }
+}

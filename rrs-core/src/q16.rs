@@ -1,0 +1,404 @@
+//! Integer kernels of `I16F16` for 32-bit cores without a divide instruction or a 64-bit
+//! multiply (Cortex-M0): every operation here is 32-bit, or a 32 x 32 -> 64-bit product, or one
+//! small shift-and-subtract division routine that exists once in the binary.
+//!
+//! * [`div_digit`]: `(hi * 2^32 + lo) / d` for `hi < d`, the one division; on 64-bit hosts the
+//!   native one. Longer divisions are chains of it (32-bit digits, schoolbook).
+//! * The statistics (`ExactMoments32`, `ExactSum64`): Euclidean division of an `i64` by the
+//!   count, the exact variance from a 96-bit sum of squares, and a bit-by-bit integer root.
+//! * The activation: `e^-|u|` as a `Q2.30` mantissa and a power of two (so that its relative
+//!   precision does not degrade far out), `ln(1 + e)` and `1 / (1 + e)` in `Q2.30`, products
+//!   of 32 x 32 -> 64 bits; the result is assembled in `Q32.32` and rounded once.
+//!
+//! Every function here is tested against the wide or generic operation it replaces (below and
+//! in `tests/activation.rs`).
+
+use crate::activation::{EXP2_NEG, LOG1P_RATIO};
+
+/// `(hi * 2^32 + lo) / d` and the remainder, for `hi < d` (so that the quotient fits in 32
+/// bits; `d > 0` follows). Restoring shift-and-subtract, one bit per step: a few dozen bytes of
+/// code on a Cortex-M0, where the compiler's 64-bit division is about 1 KiB.
+#[cfg_attr(target_pointer_width = "32", inline(never))]
+#[cfg_attr(not(target_pointer_width = "32"), inline)]
+pub(crate) fn div_digit(hi: u32, lo: u32, d: u32) -> (u32, u32) {
+    if cfg!(target_pointer_width = "32") {
+        div_digit_serial(hi, lo, d)
+    } else {
+        let n = (u64::from(hi) << 32) | u64::from(lo);
+        let d = u64::from(d.max(1));
+        ((n / d) as u32, (n % d) as u32)
+    }
+}
+
+/// [`div_digit`] by shift and subtract (the 32-bit targets' version, tested on every host).
+#[inline]
+pub(crate) fn div_digit_serial(hi: u32, lo: u32, d: u32) -> (u32, u32) {
+    let (mut r, mut q) = (hi, 0u32);
+    let mut i = 32;
+    while i > 0 {
+        i -= 1;
+        // r < d <= 2^32 - 1, so 2r + bit < 2^33: the bit shifted out is the 33rd.
+        let carry = r >> 31;
+        r = (r << 1) | ((lo >> i) & 1);
+        if carry != 0 || r >= d {
+            r = r.wrapping_sub(d);
+            q |= 1 << i;
+        }
+    }
+    (q, r)
+}
+
+/// `(n / d, n % d)` for `d > 0`: two 32-bit digits.
+#[inline]
+pub(crate) fn div_u64(n: u64, d: u32) -> (u64, u32) {
+    let (q1, r) = div_digit(0, (n >> 32) as u32, d);
+    let (q0, r) = div_digit(r, n as u32, d);
+    ((u64::from(q1) << 32) | u64::from(q0), r)
+}
+
+/// `(a.div_euclid(n), a.rem_euclid(n))` for `n > 0`.
+#[inline]
+pub(crate) fn div_euclid(a: i64, n: u32) -> (i64, u32) {
+    let (q, r) = div_u64(a.unsigned_abs(), n);
+    if a >= 0 {
+        (q as i64, r)
+    } else if r == 0 {
+        ((q as i64).wrapping_neg(), 0)
+    } else {
+        ((q as i64).wrapping_neg().wrapping_sub(1), n - r)
+    }
+}
+
+/// `a / n` rounded to nearest, ties up, for `n > 0`.
+#[inline]
+pub(crate) fn div_round(a: i64, n: u32) -> i64 {
+    let (q, r) = div_euclid(a, n);
+    // 2r >= n without overflowing u32.
+    if r >= n - r { q + 1 } else { q }
+}
+
+/// `floor(sqrt(v))`, bit by bit (no division, no multiplication).
+#[inline]
+pub(crate) fn isqrt(v: u64) -> u64 {
+    let mut rem = v;
+    let mut root = 0u64;
+    let mut bit = 1u64 << 62;
+    while bit > v {
+        bit >>= 2;
+    }
+    while bit != 0 {
+        if rem >= root + bit {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    root
+}
+
+/// `a * b` as a 64-bit product of 32-bit factors (one `__aeabi_lmul` on a Cortex-M0).
+#[inline]
+fn mul(a: u32, b: u32) -> u64 {
+    u64::from(a) * u64::from(b)
+}
+
+/// `v >> sh`, 0 for `sh >= 64`.
+#[inline]
+fn shr(v: u64, sh: u32) -> u64 {
+    v.checked_shr(sh).unwrap_or(0)
+}
+
+/// `floor(m * w / 2^sh)` for `sh >= 31` (the 96-bit product in two 32 x 32 -> 64-bit pieces),
+/// saturating to `u64::MAX` if it does not fit.
+#[inline]
+fn mul_shr(m: u32, w: u64, sh: u32) -> u64 {
+    let lo = mul(m, w as u32);
+    // hi * 2^32 + (lo mod 2^32) is the product; hi < 2^64 since m, w >> 32 < 2^32.
+    let hi = mul(m, (w >> 32) as u32) + (lo >> 32);
+    if sh >= 32 {
+        shr(hi, sh - 32)
+    } else {
+        // Only sh = 31 here: one more bit from the low word.
+        let s = 32 - sh;
+        if hi >> (64 - s) != 0 { u64::MAX } else { (hi << s) | ((lo as u32) >> sh) as u64 }
+    }
+}
+
+/// One in `Q2.30`.
+const ONE: i32 = 1 << 30;
+
+/// Compile-time conversion to `Q2.30`, rounding to nearest.
+const fn q30(x: f64) -> i32 {
+    let y = x * ONE as f64;
+    (if y >= 0.0 { y + 0.5 } else { y - 0.5 }) as i32
+}
+
+/// Converts a coefficient table.
+const fn q30_table(t: [f64; 7]) -> [i32; 7] {
+    let mut out = [0; 7];
+    let mut i = 0;
+    while i < 7 {
+        out[i] = q30(t[i]);
+        i += 1;
+    }
+    out
+}
+
+/// `p(f) ~ 2^-f` and `q(e) ~ ln(1 + e) / e` in `Q2.30`.
+const P: [i32; 7] = q30_table(EXP2_NEG);
+const Q: [i32; 7] = q30_table(LOG1P_RATIO);
+/// `log2(e)` in `Q1.31`.
+const LOG2_E_Q31: u32 = (core::f64::consts::LOG2_E * (1u64 << 31) as f64 + 0.5) as u32;
+
+/// `a * b` in `Q2.30` (rounding towards minus infinity); `|a|, |b| <= 2` so no overflow.
+#[inline]
+fn mul30(a: i32, b: i32) -> i32 {
+    ((i64::from(a) * i64::from(b)) >> 30) as i32
+}
+
+/// Horner's rule at `x` in `[0, 1]` (`Q2.30`); partial sums stay within `[-2, 2]`. Out of
+/// line on 32-bit targets: it is the loop both polynomials share.
+#[cfg_attr(target_pointer_width = "32", inline(never))]
+#[cfg_attr(not(target_pointer_width = "32"), inline)]
+fn horner(c: &[i32; 7], x: i32) -> i32 {
+    let mut y = c[6];
+    let mut i = 6;
+    while i > 0 {
+        i -= 1;
+        y = mul30(y, x) + c[i];
+    }
+    y
+}
+
+/// `e^-|u|` for `|u| = ua / 2^32 < 64`, as `(p, k)` with `e = p 2^-30 2^-k`, `p` in
+/// `[2^29, 2^30]` (`p(0) = 1` exactly, so `e` is continuous across the seams).
+#[inline]
+fn exp_neg(ua: u64) -> (i32, u32) {
+    // v = |u| log2 e in Q32.32; |u| < 2^6 so v < 2^39.
+    let v = mul_shr(LOG2_E_Q31, ua, 31);
+    let k = (v >> 32) as u32;
+    let f = ((v as u32) >> 2) as i32;
+    (horner(&P, f), k)
+}
+
+/// The pieces of the activation at `u`: `(p, k, s, l)` with `e = p 2^-30 2^-k`,
+/// `s = 1 / (1 + e)` and `ln(1 + e) = l 2^-30 2^-k` (`Q2.30` mantissas); `None` where
+/// `|u| >= 64` (`e < 2^-92`: zero for every purpose here).
+#[inline]
+fn pieces(ua: u64) -> Option<(i32, u32, i32, i32)> {
+    if ua >= 64 << 32 {
+        return None;
+    }
+    let (p, k) = exp_neg(ua);
+    // e in Q2.30 (absolute), for q(e) and 1 + e.
+    let e = (p as u32).checked_shr(k).unwrap_or(0);
+    // s = 2^60 / (2^30 + e), at most one unit of 2^-30 low; s in [1/2, 1].
+    let (s, _) = div_u64(1 << 60, ONE as u32 + e);
+    let s = s as i32;
+    let l = mul30(p, horner(&Q, e as i32));
+    Some((p, k, s, l))
+}
+
+/// `f_alpha(x) = g(alpha x) / alpha` on raw values: `x` (`Q16.16`), `u = alpha x` exactly
+/// (`Q32.32`, as `x * alpha` of the raw values), `inv = 1 / alpha` (`Q32.32`, `> 0`). Result
+/// rounded to nearest `Q16.16`, saturating, at least one LSB.
+///
+/// With `e = e^-|u|`, `l = ln(1 + e)`, `s = 1 / (1 + e)`: for `u >= 0`, `g(u) / alpha =
+/// x - x e s + l s / alpha` (`g = u - (u e - l) s` divided by alpha; `x` is exact, so large
+/// inputs lose nothing), and for `u < 0`, `e l s / alpha`.
+#[cfg_attr(target_pointer_width = "32", inline(never))]
+#[cfg_attr(not(target_pointer_width = "32"), inline)]
+pub(crate) fn f_alpha(x: i32, u: i64, inv: u64) -> i32 {
+    let ua = u.unsigned_abs();
+    // x and u have the same sign (alpha > 0); x >= 0 in the first branch.
+    let xu = x.max(0) as u32;
+    let y: u64 = match pieces(ua) {
+        None if u >= 0 => u64::from(xu) << 16,
+        None => 0,
+        Some((p, k, s, l)) if u >= 0 => {
+            // x e s in Q32.32: (Q16.16 * Q2.30) >> 14, then 2^-k.
+            let t1 = shr(mul(xu, mul30(p, s) as u32), 14 + k);
+            let t2 = mul_shr(mul30(l, s) as u32, inv, 30 + k);
+            ((u64::from(xu) << 16) - t1).saturating_add(t2)
+        }
+        Some((p, k, s, l)) => mul_shr(mul30(mul30(p, l), s) as u32, inv, 30 + 2 * k),
+    };
+    (y.saturating_add(1 << 15) >> 16).clamp(1, i32::MAX as u64) as i32
+}
+
+/// `g(u) = sigmoid(u) softplus(u)` on a raw `Q16.16` value: [`f_alpha`] with alpha 1.
+#[inline]
+pub(crate) fn g(u: i32) -> i32 {
+    f_alpha(u, i64::from(u) << 16, 1 << 32)
+}
+
+/// `sigmoid(u) = 1 / (1 + e^-u)` on a raw `Q16.16` value, rounded to nearest.
+#[inline]
+pub(crate) fn sigmoid(u: i32) -> i32 {
+    let ua = (i64::from(u) << 16).unsigned_abs();
+    let v = match pieces(ua) {
+        None => return if u >= 0 { 1 << 16 } else { 0 },
+        // s in Q2.30 to Q16.16.
+        Some((_, _, s, _)) if u >= 0 => u64::from(s as u32) << 2,
+        Some((p, k, s, _)) => shr(u64::from(mul30(p, s) as u32) << 2, k),
+    };
+    // v in Q.32; round to Q16.16.
+    ((v + (1 << 15)) >> 16) as i32
+}
+
+/// `1 / alpha` as a raw `I32F32` from a raw `I16F16`, truncated towards zero: the same as the
+/// `I32F32` division `1 / alpha` (`2^64 / (alpha 2^16)`), `MAX` for 0.
+#[inline]
+pub(crate) fn inverse(alpha: i32) -> i64 {
+    if alpha == 0 {
+        return i64::MAX;
+    }
+    let (q, _) = div_u64(1 << 48, alpha.unsigned_abs());
+    if alpha > 0 { q as i64 } else { -(q as i64) }
+}
+
+/// `a / b` of raw `I16F16` values (`(a 2^16) / b` truncated towards zero, saturating), for
+/// `b != 0`: the `fixed` crate's `saturating_div` without its 64-bit division.
+#[inline]
+pub(crate) fn sat_div(a: i32, b: i32) -> i32 {
+    let (q, _) = div_u64(u64::from(a.unsigned_abs()) << 16, b.unsigned_abs());
+    if (a < 0) == (b < 0) {
+        q.min(i32::MAX as u64) as i32
+    } else if q >= 1 << 31 {
+        i32::MIN
+    } else {
+        -(q as i32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        #[test]
+        fn div_digit_serial_equals_u64_division(d in 1u32.., lo: u32, hi_frac in 0.0f64..1.0) {
+            let hi = ((d as f64 * hi_frac) as u32).min(d - 1);
+            let n = (u64::from(hi) << 32) | u64::from(lo);
+            let want = ((n / u64::from(d)) as u32, (n % u64::from(d)) as u32);
+            prop_assert_eq!(div_digit_serial(hi, lo, d), want);
+            prop_assert_eq!(div_digit(hi, lo, d), want);
+            prop_assert_eq!(div_digit_serial(d - 1, u32::MAX, d).0, ((((u64::from(d) - 1) << 32) | 0xffff_ffff) / u64::from(d)) as u32);
+        }
+
+        #[test]
+        fn div_euclid_and_round_equal_i64(a: i64, n in prop_oneof![1u32..4, 1u32.., Just(u32::MAX)]) {
+            let ni = i64::from(n);
+            prop_assert_eq!(div_euclid(a, n), (a.div_euclid(ni), a.rem_euclid(ni) as u32));
+            let (q, r) = (a.div_euclid(ni), a.rem_euclid(ni));
+            prop_assert_eq!(div_round(a, n), if 2 * r >= ni { q + 1 } else { q });
+        }
+
+        #[test]
+        fn isqrt_equals_u64_isqrt(v: u64, s in 0u32..64) {
+            for x in [v, v >> s, u64::MAX, (1 << 62) - 1, 1 << 62] {
+                prop_assert_eq!(isqrt(x), x.isqrt());
+            }
+        }
+
+        #[test]
+        fn sat_div_equals_fixed(a: i32, b in any::<i32>().prop_filter("nonzero", |b| *b != 0), small in -1i32 << 20..1 << 20) {
+            use fixed::types::I16F16;
+            for (a, b) in [(a, b), (small, b), (a, small.max(1)), (i32::MIN, -1), (i32::MIN, 1), (i32::MAX, -1)] {
+                let want = I16F16::from_bits(a).saturating_div(I16F16::from_bits(b)).to_bits();
+                prop_assert_eq!(sat_div(a, b), want, "{} / {}", a, b);
+            }
+        }
+
+        #[test]
+        fn inverse_equals_i32f32_division(a: i32) {
+            use fixed::types::{I16F16, I32F32};
+            let want = if a == 0 {
+                i64::MAX
+            } else {
+                I32F32::ONE.saturating_div(I32F32::from_num(I16F16::from_bits(a))).to_bits()
+            };
+            prop_assert_eq!(inverse(a), want);
+        }
+
+        #[test]
+        fn mul_shr_equals_u128(m: u32, w: u64, sh in 31u32..100) {
+            let want = (u128::from(m) * u128::from(w)).checked_shr(sh).unwrap_or(0);
+            let want = u64::try_from(want).unwrap_or(u64::MAX);
+            prop_assert_eq!(mul_shr(m, w, sh), want);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(5_000))]
+
+        /// Never less accurate than the former evaluation (generic, in `I32F32`) by more than
+        /// 0.05 LSB, where either is above half an LSB off, for alphas from 2^-6 to 8 and every
+        /// input; the sigmoid within one LSB of it.
+        #[test]
+        fn f_alpha_close_to_i32f32_evaluation(x: i32, small in -(64i32 << 16)..64 << 16, alpha in 1i32 << 10..8 << 16) {
+            use crate::activation::{Activation, f_alpha_inv_generic, inverse};
+            use fixed::types::I16F16;
+            let a = I16F16::from_bits(alpha);
+            for x in [x, small, small >> 8, i32::MAX, i32::MIN, 0, 1, -1] {
+                let x = I16F16::from_bits(x);
+                let old = f_alpha_inv_generic(x, a, inverse(a), Activation::Rational);
+                let new = crate::activation::f_alpha(x, a, Activation::Rational);
+                let want = reference_f(x.to_num(), a.to_num()).clamp(2f64.powi(-16), I16F16::MAX.to_num());
+                let err = |y: I16F16| (y.to_num::<f64>() - want).abs() * 65536.0;
+                prop_assert!(err(new) <= err(old).max(0.5) + 0.05, "f_{a}({x}) = {want}: {new} vs {old}");
+            }
+            let u = I16F16::from_bits(small);
+            let (old, new) = (crate::activation::sigmoid_rational_generic(u), I16F16::from_bits(sigmoid(small)));
+            prop_assert!((old.to_bits() - new.to_bits()).abs() <= 1, "sigmoid({u}): {new} vs {old}");
+        }
+    }
+
+    /// `g(alpha x) / alpha` in f64 (the stable closed form).
+    fn reference_f(x: f64, alpha: f64) -> f64 {
+        let u = x * alpha;
+        let e = (-u.abs()).exp();
+        let softplus = u.max(0.0) + e.ln_1p();
+        let sigmoid = if u >= 0.0 { 1.0 / (1.0 + e) } else { e / (1.0 + e) };
+        sigmoid * softplus / alpha
+    }
+
+    #[test]
+    fn g_close_to_i32f32_evaluation_everywhere() {
+        use fixed::types::I16F16;
+        // Every input in [-48, 48], and a stride beyond.
+        let mut bits = -(48i32 << 16);
+        while bits <= 48 << 16 {
+            let u = I16F16::from_bits(bits);
+            let old = crate::activation::g_rational_generic(u);
+            assert!((old.to_bits() - g(bits)).abs() <= 1, "g({u}): {} vs {old}", g(bits));
+            bits += if bits.abs() < 20 << 16 { 1 } else { 7 };
+        }
+    }
+
+    #[test]
+    fn div_digit_edges() {
+        for d in [1u32, 2, 3, 0x8000_0000, 0xffff_ffff, 0x7fff_ffff, 0x8000_0001] {
+            for hi in [0, d / 2, d - 1] {
+                for lo in [0u32, 1, 0x8000_0000, u32::MAX] {
+                    let n = (u64::from(hi) << 32) | u64::from(lo);
+                    let want = ((n / u64::from(d)) as u32, (n % u64::from(d)) as u32);
+                    assert_eq!(div_digit_serial(hi, lo, d), want, "{hi} {lo} / {d}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn polynomial_ends() {
+        // p(0) = 1 exactly; p(1) within a few units of 1/2.
+        assert_eq!(horner(&P, 0), ONE);
+        assert!((horner(&P, ONE - 1) - ONE / 2).abs() < 8);
+        assert_eq!(LOG2_E_Q31, 3_098_164_009);
+    }
+}
