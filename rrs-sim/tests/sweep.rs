@@ -213,3 +213,53 @@ fn a_bad_plan_is_refused_before_anything_starts() {
     assert!(!d.join("out").exists());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The real `rrs-sim train`, tiny: each run (of tasks whose random-action episodes end within
+/// a few dozen steps, so that an episode boundary comes soon after step 300) stops itself early with a checkpoint (train's
+/// hidden `--stop-after`, exit status 130), which the sweep counts as interrupted, not failed;
+/// the next sweep resumes every run with `--resume` and finishes it.
+#[test]
+fn real_train_runs_stop_and_resume_through_the_sweep() {
+    let d = tmp("real");
+    let p = d.join("plan.toml");
+    std::fs::write(
+        &p,
+        "name = \"real\"\n[grid]\ntask = [\"hopper\", \"walker2d\"]\nshaping = [\"none\", \"rrs:auto\"]\n\
+         seed = [0]\n[fixed]\nsteps = 600\nstart_steps = 200\neval_every = 200\neval_episodes = 1\n\
+         hidden = \"16,16\"\nbatch_size = 16\nbuffer_size = 1000\ncheckpoint_every = 100\nrrs_window = 100\n\
+         quiet = true\nstop_after = 300\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "2"]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("4 interrupted"), "{}", text(&o));
+    let st = sweep(&["--status", out.to_str().unwrap()]);
+    assert!(text(&st).contains("4 runs: 4 partial"), "{}", text(&st));
+
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--workers", "2"]);
+    assert!(o.status.success(), "{}", text(&o));
+    for r in run_dirs(&out) {
+        let a = attempts(&r);
+        assert_eq!(a.len(), 2, "{a:?}");
+        assert!(a[1].contains("\"--resume\""), "{a:?}");
+        let csv = std::fs::read_to_string(r.join("metrics.csv")).unwrap();
+        let steps: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+        assert_eq!(steps, ["200", "400", "600"], "{}: {csv}", r.display());
+        assert!(r.join("summary.toml").exists());
+    }
+    let report = d.join("report");
+    let o = Command::new(bin())
+        .args(["report", out.to_str().unwrap(), "--out", report.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(
+        md.contains("| task | none | rrs:auto |")
+            && md.contains("| Hopper |")
+            && md.contains("| Walker2d |"),
+        "{md}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

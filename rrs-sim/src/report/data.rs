@@ -65,7 +65,8 @@ impl RunData {
     pub fn noisy(&self) -> bool {
         self.setting.split(", ").any(|kv| {
             kv.split_once('=').is_some_and(|(k, v)| {
-                (k == "reward-noise" || k == "noise") && v.parse::<f64>().ok().is_none_or(|x| x != 0.0)
+                (k == "reward-noise" || k == "noise")
+                    && v.parse::<f64>().ok().is_none_or(|x| x != 0.0)
             })
         })
     }

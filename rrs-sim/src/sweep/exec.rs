@@ -101,8 +101,13 @@ pub enum Outcome {
     Failed(String),
 }
 
+/// The exit status of `rrs-sim train` when it stopped early with a checkpoint (Ctrl-C, or its
+/// `--stop-after`): resumable, not failed.
+pub const TRAIN_STOPPED: i32 = 130;
+
 /// Reads what came of an attempt that exited with `status`; `stopped` says whether it was asked
-/// to stop. Writes `sweep-failed` for a failure.
+/// to stop. Exit status 130 ([`TRAIN_STOPPED`]) counts as stopped. Writes `sweep-failed` for a
+/// failure.
 ///
 /// # Errors
 /// When the failure marker cannot be written.
@@ -110,7 +115,7 @@ pub fn conclude(run_dir: &Path, status: ExitStatus, stopped: bool) -> Result<Out
     let state = RunState::of(run_dir);
     let outcome = if state == RunState::Finished {
         Outcome::Finished
-    } else if stopped {
+    } else if stopped || status.code() == Some(TRAIN_STOPPED) {
         Outcome::Interrupted
     } else if status.success() {
         Outcome::Failed(format!("exited 0 without writing {}", train_files::SUMMARY))

@@ -150,3 +150,21 @@ pub fn last_step(dir: &Path) -> Option<u64> {
     let last = lines.next_back()?;
     last.split(',').nth(col)?.trim().parse::<f64>().ok().map(|s| s as u64)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::train_files as tf;
+    use crate::train::files;
+
+    /// The sweep and the report read the files that `train` writes, under the same names.
+    #[test]
+    fn the_contract_matches_train() {
+        assert_eq!(tf::METRICS_CSV, files::METRICS_CSV);
+        assert_eq!(tf::CONFIG, files::CONFIG_BIN);
+        assert_eq!(tf::SUMMARY, files::SUMMARY);
+        let header: Vec<&str> = files::METRICS_HEADER.split(',').collect();
+        for col in [tf::STEP, tf::EVAL_MEAN, tf::EVAL_STD, tf::ALPHA, tf::REWARD_STD, tf::WALL_S] {
+            assert!(header.contains(&col), "{col} is not in train's header {header:?}");
+        }
+    }
+}
