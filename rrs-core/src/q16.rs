@@ -16,13 +16,20 @@
 use crate::activation::{EXP2_NEG, LOG1P_RATIO};
 
 /// `(hi * 2^32 + lo) / d` and the remainder, for `hi < d` (so that the quotient fits in 32
-/// bits; `d > 0` follows). Restoring shift-and-subtract, one bit per step: a few dozen bytes of
-/// code on a Cortex-M0, where the compiler's 64-bit division is about 1 KiB.
+/// bits; `d > 0` follows). Cores without a divide instruction (Cortex-M0, cfg `rrs_soft_div`
+/// from the build script) shift and subtract, a few dozen bytes of code where the compiler's
+/// 64-bit division is about 1 KiB; other 32-bit cores divide by 16-bit digits with their 32-bit
+/// divide instruction; 64-bit hosts use the native division.
 #[cfg_attr(target_pointer_width = "32", inline(never))]
 #[cfg_attr(not(target_pointer_width = "32"), inline)]
 pub(crate) fn div_digit(hi: u32, lo: u32, d: u32) -> (u32, u32) {
-    if cfg!(target_pointer_width = "32") {
+    if hi == 0 && lo < d {
+        return (0, lo);
+    }
+    if cfg!(rrs_soft_div) {
         div_digit_serial(hi, lo, d)
+    } else if cfg!(target_pointer_width = "32") {
+        div_digit_hw(hi, lo, d)
     } else {
         let n = (u64::from(hi) << 32) | u64::from(lo);
         let d = u64::from(d.max(1));
@@ -30,22 +37,57 @@ pub(crate) fn div_digit(hi: u32, lo: u32, d: u32) -> (u32, u32) {
     }
 }
 
-/// [`div_digit`] by shift and subtract (the 32-bit targets' version, tested on every host).
+/// [`div_digit`] by shift and subtract, one quotient bit per step (the version for cores
+/// without a divide instruction; tested on every host).
 #[inline]
 pub(crate) fn div_digit_serial(hi: u32, lo: u32, d: u32) -> (u32, u32) {
-    let (mut r, mut q) = (hi, 0u32);
-    let mut i = 32;
-    while i > 0 {
-        i -= 1;
-        // r < d <= 2^32 - 1, so 2r + bit < 2^33: the bit shifted out is the 33rd.
+    // r: the partial remainder; n: the dividend's low bits shift out at the top as the
+    // quotient's bits shift in at the bottom.
+    let (mut r, mut n) = (hi, lo);
+    for _ in 0..32 {
+        // r < d <= 2^32 - 1, so 2r + bit < 2^33: `carry` is the 33rd bit.
         let carry = r >> 31;
-        r = (r << 1) | ((lo >> i) & 1);
+        r = (r << 1) | (n >> 31);
+        n <<= 1;
         if carry != 0 || r >= d {
             r = r.wrapping_sub(d);
-            q |= 1 << i;
+            n |= 1;
         }
     }
-    (q, r)
+    (n, r)
+}
+
+/// [`div_digit`] by Knuth's algorithm D with 16-bit digits and 32-bit divisions (Hacker's
+/// Delight, 2nd ed., `divlu`), for cores with a 32-bit divide instruction (tested on every
+/// host).
+#[inline]
+pub(crate) fn div_digit_hw(u1: u32, u0: u32, v: u32) -> (u32, u32) {
+    const B: u32 = 1 << 16;
+    let v = v.max(1);
+    let s = v.leading_zeros();
+    let v = v << s;
+    let (vn1, vn0) = (v >> 16, v & (B - 1));
+    let un32 = if s == 0 { u1 } else { (u1 << s) | (u0 >> (32 - s)) };
+    let un10 = u0 << s;
+    let (un1, un0) = (un10 >> 16, un10 & (B - 1));
+    let digit = |un: u32, low: u32| -> u32 {
+        let mut q = un / vn1;
+        let mut rhat = un - q * vn1;
+        // At most two corrections; `q < B` is checked first, so `q * vn0` cannot overflow.
+        while q >= B || q * vn0 > (rhat << 16) + low {
+            q -= 1;
+            rhat += vn1;
+            if rhat >= B {
+                break;
+            }
+        }
+        q
+    };
+    let q1 = digit(un32, un1);
+    let un21 = (un32 << 16).wrapping_add(un1).wrapping_sub(q1.wrapping_mul(v));
+    let q0 = digit(un21, un0);
+    let r = (un21 << 16).wrapping_add(un0).wrapping_sub(q0.wrapping_mul(v)) >> s;
+    ((q1 << 16) | q0, r)
 }
 
 /// `(n / d, n % d)` for `d > 0`: two 32-bit digits.
@@ -287,7 +329,9 @@ mod tests {
             let n = (u64::from(hi) << 32) | u64::from(lo);
             let want = ((n / u64::from(d)) as u32, (n % u64::from(d)) as u32);
             prop_assert_eq!(div_digit_serial(hi, lo, d), want);
+            prop_assert_eq!(div_digit_hw(hi, lo, d), want);
             prop_assert_eq!(div_digit(hi, lo, d), want);
+            prop_assert_eq!(div_digit_hw(d - 1, u32::MAX, d).0, ((((u64::from(d) - 1) << 32) | 0xffff_ffff) / u64::from(d)) as u32);
             prop_assert_eq!(div_digit_serial(d - 1, u32::MAX, d).0, ((((u64::from(d) - 1) << 32) | 0xffff_ffff) / u64::from(d)) as u32);
         }
 
@@ -389,6 +433,7 @@ mod tests {
                     let n = (u64::from(hi) << 32) | u64::from(lo);
                     let want = ((n / u64::from(d)) as u32, (n % u64::from(d)) as u32);
                     assert_eq!(div_digit_serial(hi, lo, d), want, "{hi} {lo} / {d}");
+                    assert_eq!(div_digit_hw(hi, lo, d), want, "{hi} {lo} / {d}");
                 }
             }
         }
