@@ -25,8 +25,9 @@ pub trait Real: Copy + PartialOrd + core::fmt::Debug + sealed::Sealed + 'static 
     /// Plain sum accumulator (the adaptive-alpha rule's `Xi`): compensated in floats, exact in
     /// fixed point.
     type Sum: Sum<Self>;
-    /// The type the exp/log-free activation computes in before rounding back: `I32F32` for
-    /// `I16F16` (16 guard bits), the type itself otherwise.
+    /// The type of `1 / alpha` ([`inverse`](crate::activation::inverse)) and of the generic
+    /// exp/log-free activation before rounding back: `I32F32` for `I16F16` (whose activation
+    /// runs on integer kernels and only reads `1 / alpha` from it), the type itself otherwise.
     type Work: Real;
 
     /// Short type name, for reports.

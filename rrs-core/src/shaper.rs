@@ -157,7 +157,8 @@ impl<T: Real> Default for Config<T> {
 
 /// The running state: statistics and the alpha rule (no configuration).
 ///
-/// For `Shaper<f32>` (running statistics) this is 40 bytes (asserted in the tests).
+/// For `Shaper<f32>` (running statistics) this is 48 bytes, for `I16F16` 56 (the tests assert
+/// `f32` within 64 bytes, `embedded/check-size` `I16F16` under 64 on the Cortex-M0).
 #[derive(Clone, Debug, PartialEq)]
 pub struct State<T: Real, S> {
     /// The reward statistics.
