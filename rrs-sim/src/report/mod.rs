@@ -170,7 +170,7 @@ pub fn write(args: &ReportArgs) -> Result<String> {
 /// `rrs-sim report`.
 ///
 /// # Errors
-/// See [`write`].
+/// See [`write()`].
 pub fn main(args: &ReportArgs) -> Result<()> {
     write(args)?;
     eprintln!("rrs-sim report: wrote {}", args.out.join("report.md").display());
