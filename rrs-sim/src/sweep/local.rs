@@ -229,6 +229,7 @@ impl View {
             );
             overall.set_prefix("sweep");
             overall.set_position(done as u64);
+            overall.enable_steady_tick(Duration::from_secs(1));
             (Some(multi), Some(overall))
         } else {
             (None, None)
