@@ -3,9 +3,9 @@
 //! an action, a replay push and one gradient step each), with `none` and `rrs:auto` shaping
 //! interleaved so that both see the same machine load.
 //!
-//! `cargo bench -p rrs-sim --bench learner` (add `-- --quick` for a short pass). Times are the
-//! thread's CPU time (`/proc/thread-self/schedstat`), which another process on the same core
-//! does not inflate as much as wall time; wall figures are printed beside them.
+//! `cargo bench -p rrs-sim --bench learner` (add `-- --quick` for a short pass). Times are wall
+//! clock; kernels take the best of 5 passes, the learners the median of interleaved chunks, so
+//! that a busy machine disturbs the comparison less.
 #![allow(unsafe_code)] // matrixmultiply's entry point only, in `mm_sgemm`.
 
 use std::time::Instant;
@@ -17,12 +17,11 @@ use rrs_sim::nn::{Op, matmul};
 use rrs_sim::{TaskName, make};
 use rrs_std::{Batch, BatchShaper, ReplayBuffer, Variant};
 
-/// Nanoseconds this thread has run on a CPU.
+/// Nanoseconds since the first call (a monotonic clock: per-thread CPU time is not kept by
+/// every kernel; this machine's `/proc/thread-self/schedstat` reads 0).
 fn cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(0)
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_nanos() as u64
 }
 
 /// A stopwatch of both clocks.
@@ -32,7 +31,7 @@ impl Clock {
     fn start() -> Self {
         Clock(cpu_ns(), Instant::now())
     }
-    /// (CPU seconds, wall seconds).
+    /// (seconds by [`cpu_ns`], seconds by `Instant`).
     fn read(&self) -> (f64, f64) {
         ((cpu_ns() - self.0) as f64 * 1e-9, self.1.elapsed().as_secs_f64())
     }
@@ -83,7 +82,7 @@ fn time_best(budget: f64, mut f: impl FnMut()) -> f64 {
 }
 
 fn gemm_section(budget: f64) -> f64 {
-    println!("## GEMM kernels, one thread, GFLOP/s (best of 5, CPU time)");
+    println!("## GEMM kernels, one thread, GFLOP/s (best of 5)");
     println!("| C = A B shape (m x k x n, A^T/B^T) | gemm 0.19 | matrixmultiply 0.3 |");
     println!("|---|---|---|");
     let mut rng = Pcg64::seed_from_u64(0);
@@ -130,7 +129,6 @@ fn gemm_section(budget: f64) -> f64 {
 #[derive(Default, Clone, Copy)]
 struct Chunk {
     cpu: f64,
-    wall: f64,
     update_cpu: f64,
     shaping_cpu: f64,
     steps: u64,
@@ -221,7 +219,7 @@ impl Learner {
         for _ in 0..steps {
             self.step(true, &mut chunk);
         }
-        (chunk.cpu, chunk.wall) = clock.read();
+        chunk.cpu = clock.read().0;
         chunk
     }
 }
@@ -237,10 +235,8 @@ fn main() {
         "(defaults: batch 256, 256-256 TD3/SAC, 400-300 DDPG; {warm} random steps first, then \
          {chunks} interleaved chunks of {chunk_steps} steps per variant; medians of chunks)\n"
     );
-    println!(
-        "| algo | shaping | env steps/s (CPU) | env steps/s (wall) | update ms | GFLOP/s | of peak | shaping us/step |"
-    );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| algo | shaping | env steps/s | update ms | GFLOP/s | of peak | shaping us/step |");
+    println!("|---|---|---|---|---|---|---|");
     for algo in AlgoName::ALL {
         let variants = [("none", Variant::None), ("rrs:auto", Variant::RRS_AUTO)];
         let mut learners: Vec<Learner> =
@@ -266,14 +262,12 @@ fn main() {
                 v[v.len() / 2]
             };
             let cpu = median(&|c| c.cpu / c.steps as f64);
-            let wall = median(&|c| c.wall / c.steps as f64);
             let upd = median(&|c| c.update_cpu / c.steps as f64);
             let shaping = median(&|c| c.shaping_cpu / c.steps as f64);
             let gflops = l.agent.macs_per_update(256) * 2.0 / upd * 1e-9;
             println!(
-                "| {algo} | {name} | {:.0} | {:.0} | {:.2} | {gflops:.1} | {:.0}% | {:.1} |",
+                "| {algo} | {name} | {:.0} | {:.2} | {gflops:.1} | {:.0}% | {:.1} |",
                 1.0 / cpu,
-                1.0 / wall,
                 upd * 1e3,
                 100.0 * gflops / peak,
                 shaping * 1e6
@@ -282,7 +276,7 @@ fn main() {
         }
         let (none, auto) = (per_step[0], per_step[1]);
         println!(
-            "| {algo} | rrs:auto overhead | shaping work {:.3}% of a step; whole step {:+.2}% (noise of the machine included) | | | | | |",
+            "| {algo} | rrs:auto overhead | shaping work {:+.3}% of a step; whole step {:+.2}% (machine noise included) | | | | |",
             100.0 * (auto.1 - none.1) / none.0,
             100.0 * (auto.0 - none.0) / none.0
         );

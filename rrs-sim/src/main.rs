@@ -27,8 +27,6 @@ enum Command {
     Train(Box<rrs_sim::train::TrainArgs>),
     /// Run one episode and print a header, then one CSV line per step: step, reward, each
     /// reward term, terminated, truncated (0 or 1), then the observation.
-    /// Run one episode and print a header, then one CSV line per step: step, reward, each
-    /// reward term, terminated, truncated (0 or 1), then the observation.
     Rollout(RolloutArgs),
     /// Run a plan of training runs (tasks x algorithms x shaping x seeds x ...) on this machine
     /// or as a Slurm job array; `--status DIR` tells what finished.

@@ -396,7 +396,7 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
-/// How [`run`] ended.
+/// How [`start`] or [`resume`] ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// All steps done; `summary.toml` written.

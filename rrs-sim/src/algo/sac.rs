@@ -260,3 +260,40 @@ impl Sac {
         batch as f64 * per_sample as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn squashed_log_probability_matches_the_change_of_variables() {
+        // One action dimension: log pi(a) = log N(u; mu, sigma) - log(1 - tanh(u)^2), checked
+        // against the density computed naively in f64 where that is accurate.
+        let mut rng = Pcg64::seed_from_u64(3);
+        let mut sample = Sample::default();
+        for (mu, log_std) in [(0.0f32, 0.0f32), (0.7, -1.0), (-1.5, 0.5), (2.0, -3.0)] {
+            sample.draw(&[mu, log_std], 1, &mut rng);
+            let (eps, a) = (f64::from(sample.eps[0]), f64::from(sample.action[0]));
+            let (mu, sigma) = (f64::from(mu), f64::from(log_std).exp());
+            let u = mu + sigma * eps;
+            let normal = -0.5 * ((u - mu) / sigma).powi(2)
+                - sigma.ln()
+                - 0.5 * (2.0 * std::f64::consts::PI).ln();
+            let want = normal - (1.0 - u.tanh().powi(2)).ln();
+            assert!((u.tanh() - a).abs() < 1e-6);
+            let got = f64::from(sample.logp[0]);
+            assert!((got - want).abs() < 1e-4 * want.abs().max(1.0), "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn log_std_is_clamped_and_its_gradient_stops_outside() {
+        let mut rng = Pcg64::seed_from_u64(4);
+        let mut sample = Sample::default();
+        sample.draw(&[0.0, 0.0, 0.0, 5.0, -30.0, 1.0], 3, &mut rng);
+        assert_eq!(sample.std[0], LOG_STD_MAX.exp());
+        assert_eq!(sample.std[1], LOG_STD_MIN.exp());
+        assert_eq!(sample.inside, vec![false, false, true]);
+    }
+}

@@ -2,6 +2,9 @@
 //! AMSGrad), on a flat parameter vector.
 use serde::{Deserialize, Serialize};
 
+/// Moments are flushed to zero below this (see [`Adam::step`]).
+const TINY: f32 = 1e-30;
+
 /// Adam's hyperparameters and moment estimates.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Adam {
@@ -47,8 +50,13 @@ impl Adam {
         let (m, v, grad) = (&mut self.m[..n], &mut self.v[..n], &grad[..n]);
         for i in 0..n {
             let g = grad[i];
+            // Moments below 1e-30 are flushed to zero: left alone, those of parameters whose
+            // gradient stays zero (dead ReLU units) decay into subnormal floats, where every
+            // operation takes a slow microcode path. Their effect on the step is below 1e-22 lr.
             let mi = b1 * m[i] + (1.0 - b1) * g;
+            let mi = if mi.abs() > TINY { mi } else { 0.0 };
             let vi = b2 * v[i] + (1.0 - b2) * g * g;
+            let vi = if vi > TINY { vi } else { 0.0 };
             m[i] = mi;
             v[i] = vi;
             params[i] -= step * mi / (vi.sqrt() * inv_bc2_sqrt + eps);

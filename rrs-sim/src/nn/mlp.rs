@@ -1,6 +1,6 @@
 //! A multilayer perceptron on `f32`: linear layers with ReLU between them and an identity or
 //! tanh output, batched forward and backward passes through [`matmul`], and all parameters in
-//! one flat vector (so that [`Adam`](super::Adam) and [`soft_update`](super::soft_update) are
+//! one flat vector (so that [`Adam`](super::Adam) and [`soft_update`] are
 //! single loops).
 //!
 //! Layout of layer `l` (inputs `i`, outputs `o`) inside [`Mlp::params`]: the weights `W_l`,
