@@ -212,3 +212,29 @@ fn the_command_line_trains_and_resumes() {
     assert!(ok, "{err}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn ctrl_c_stops_at_the_end_of_the_episode_with_a_checkpoint() {
+    let dir = tmp("sigint");
+    let d = dir.to_str().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rrs-sim"))
+        .args(["train", "--task", "hopper", "--steps", "1000000", "--start-steps", "100"])
+        .args(["--eval-every", "1000000", "--hidden", "8,8", "--batch-size", "8"])
+        .args(["--buffer-size", "5000", "--quiet", "--out", d])
+        .spawn()
+        .unwrap();
+    // Wait until it runs (its config is written first), then interrupt it.
+    let t0 = std::time::Instant::now();
+    while !dir.join(files::CONFIG_BIN).exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "exit status after Ctrl-C");
+    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
+    assert!(st.step > 0 && st.step < 1_000_000, "checkpoint at step {}", st.step);
+    assert!(!dir.join(files::SUMMARY).exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
