@@ -158,8 +158,10 @@ impl<T: Real> BatchShaper<T> {
         self.variant.alpha_rule().map(|_| self.alpha.alpha())
     }
 
-    /// One learner step of the adaptive alpha rule, with the standard deviation of the
-    /// statistics now (after the step's new reward). Does nothing for the other variants.
+    /// One step of the adaptive alpha rule, with the standard deviation of the statistics now
+    /// (after the step's new reward). Call it once per new reward stored (one environment
+    /// step, random-start steps included: SPEC section 3 counts steps by rewards observed),
+    /// whether or not a gradient step follows. Does nothing for the other variants.
     #[inline]
     pub fn step<S: Statistics<T>>(&mut self, stats: &S) {
         if let Some(rule @ AlphaRule::Adaptive(_)) = self.variant.alpha_rule() {
