@@ -2,12 +2,11 @@
 //! the target `r + gamma * not_done * Q'(s', pi'(s'))` without smoothing, a policy and target
 //! update after every critic update, Adam 3e-4, batch 256, 400-300 networks by default.
 use rand::RngExt;
-use rand_distr::StandardNormal;
 use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
-use super::{Hyper, backward_macs, concat};
+use super::{Hyper, add_exploration_noise, backward_macs, concat};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
 /// Reusable buffers of one update (not part of a checkpoint).
@@ -77,10 +76,7 @@ impl Ddpg {
         let a = self.actor.forward(&mut self.scratch.actor, obs, 1);
         action.copy_from_slice(a);
         if explore {
-            for x in action.iter_mut() {
-                let n: f32 = self.rng.sample(StandardNormal);
-                *x = (*x + self.hyper.expl_noise * n).clamp(-1.0, 1.0);
-            }
+            add_exploration_noise(action, self.hyper.expl_noise, &mut self.rng);
         }
     }
 

@@ -190,6 +190,16 @@ pub fn to_env_action(normalized: &[f32], bounds: &[(f64, f64)], out: &mut [f64])
     }
 }
 
+/// Adds clipped Gaussian exploration noise `N(0, sigma^2)` to a deterministic action in
+/// `[-1, 1]` (TD3 and DDPG), drawing one normal per coordinate from `rng`, in order.
+pub(crate) fn add_exploration_noise(action: &mut [f32], sigma: f32, rng: &mut Pcg64) {
+    use rand::RngExt;
+    for x in action.iter_mut() {
+        let n: f32 = rng.sample(rand_distr::StandardNormal);
+        *x = (*x + sigma * n).clamp(-1.0, 1.0);
+    }
+}
+
 /// Writes `[obs | action]` row by row into `out` (`batch x (obs_dim + act_dim)`): a critic's
 /// input.
 pub(crate) fn concat(obs: &[f32], act: &[f32], obs_dim: usize, act_dim: usize, out: &mut Vec<f32>) {

@@ -8,7 +8,7 @@ use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
-use super::{Hyper, backward_macs, concat};
+use super::{Hyper, add_exploration_noise, backward_macs, concat};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
 /// Reusable buffers of one update (not part of a checkpoint).
@@ -87,10 +87,7 @@ impl Td3 {
         let a = self.actor.forward(&mut self.scratch.actor, obs, 1);
         action.copy_from_slice(a);
         if explore {
-            for x in action.iter_mut() {
-                let n: f32 = self.rng.sample(StandardNormal);
-                *x = (*x + self.hyper.expl_noise * n).clamp(-1.0, 1.0);
-            }
+            add_exploration_noise(action, self.hyper.expl_noise, &mut self.rng);
         }
     }
 
