@@ -119,9 +119,32 @@ pub(crate) fn div_round(a: i64, n: u32) -> i64 {
     if r >= n - r { q + 1 } else { q }
 }
 
-/// `floor(sqrt(v))`, bit by bit (no division, no multiplication).
+/// `floor(sqrt(v))`: on hosts with a hardware square root from it ([`isqrt_float`]),
+/// elsewhere bit by bit ([`isqrt_bits`]). Equal results (tested).
 #[inline]
 pub(crate) fn isqrt(v: u64) -> u64 {
+    if cfg!(rrs_hard_sqrt) { isqrt_float(v) } else { isqrt_bits(v) }
+}
+
+/// `floor(sqrt(v))` from the correctly rounded `f64` root, corrected to the exact floor: `v`
+/// rounds to 53 bits and the root is within one of the floor, so one step each way suffices
+/// (the loops run at most once). A few instructions where [`isqrt_bits`] takes 32 rounds.
+#[inline]
+pub(crate) fn isqrt_float(v: u64) -> u64 {
+    let mut r = (libm::sqrt(v as f64) as u64).min(u64::from(u32::MAX));
+    while r * r > v {
+        r -= 1;
+    }
+    // (r + 1)^2 in 128 bits: r + 1 may be 2^32.
+    while u128::from(r + 1) * u128::from(r + 1) <= u128::from(v) {
+        r += 1;
+    }
+    r
+}
+
+/// `floor(sqrt(v))`, bit by bit (no division, no multiplication): for cores without an FPU.
+#[inline]
+pub(crate) fn isqrt_bits(v: u64) -> u64 {
     let mut rem = v;
     let mut root = 0u64;
     let mut bit = 1u64 << 62;
@@ -345,8 +368,11 @@ mod tests {
 
         #[test]
         fn isqrt_equals_u64_isqrt(v: u64, s in 0u32..64) {
-            for x in [v, v >> s, u64::MAX, (1 << 62) - 1, 1 << 62] {
+            let r = (v >> s).isqrt();
+            for x in [v, v >> s, u64::MAX, (1 << 62) - 1, 1 << 62, r * r, (r * r).saturating_sub(1), r * r + 2 * r] {
                 prop_assert_eq!(isqrt(x), x.isqrt());
+                prop_assert_eq!(isqrt_bits(x), x.isqrt());
+                prop_assert_eq!(isqrt_float(x), x.isqrt());
             }
         }
 

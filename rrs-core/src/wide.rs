@@ -7,9 +7,23 @@
 //! out of line so that it exists once. Results are bit-identical to `u128` division (tested
 //! below against it).
 
-/// `(num / den, num % den)` for `den > 0` (panics on division by zero, like `/`).
-#[inline(never)]
+/// `(num / den, num % den)` for `den > 0` (panics on division by zero, like `/`): on x86-64
+/// the compiler's, whose runtime routine divides by the 128-by-64-bit `div` instruction;
+/// elsewhere [`div_rem_knuth`].
+#[cfg_attr(not(target_arch = "x86_64"), inline(never))]
+#[cfg_attr(target_arch = "x86_64", inline)]
 pub(crate) fn div_rem(num: u128, den: u64) -> (u128, u64) {
+    if cfg!(target_arch = "x86_64") {
+        let q = num / u128::from(den);
+        (q, (num - q * u128::from(den)) as u64)
+    } else {
+        div_rem_knuth(num, den)
+    }
+}
+
+/// [`div_rem`] in two `u64` divisions and a few multiplications (tested on every host).
+#[inline]
+pub(crate) fn div_rem_knuth(num: u128, den: u64) -> (u128, u64) {
     let hi = (num >> 64) as u64;
     let lo = num as u64;
     let (q_hi, r) = (hi / den, hi % den);
@@ -93,8 +107,41 @@ pub(crate) fn sat_div_frac(a: i64, b: i64, frac: u32) -> i64 {
 #[inline(never)]
 pub(crate) fn isqrt(v: u128) -> u128 {
     if let Ok(v) = u64::try_from(v) {
-        return u128::from(v.isqrt());
+        return u128::from(crate::q16::isqrt(v));
     }
+    if cfg!(rrs_hard_sqrt) { isqrt_float(v) } else { isqrt_newton(v) }
+}
+
+/// [`isqrt`] for `v >= 2^64` from the `f64` root and a correction. The root is good to
+/// 53 bits: below `2^52` (`v < 2^104`, every standard deviation under `2^20` in `I32F32`) it
+/// is within one of the floor; above, within `2^12`, and one Newton step (which lands on the
+/// floor or one above, never below, since the integer step `(x + v / x) / 2` is at least
+/// `floor(sqrt(v))` for every `x > 0`) comes first. Equal to [`isqrt_newton`] (tested).
+#[inline]
+pub(crate) fn isqrt_float(v: u128) -> u128 {
+    let hi = (v >> 64) as u64;
+    // v as f64 from its halves (without the 128-bit conversion routine).
+    let vf = hi as f64 * 18_446_744_073_709_551_616.0 + (v as u64) as f64;
+    // sqrt(v) >= 2^32; the estimate is clamped into [2^32, 2^64 - 1] so the divisor fits.
+    let x = (libm::sqrt(vf) as u64).max(1 << 32);
+    let mut r = if hi < 1 << 40 {
+        u128::from(x)
+    } else {
+        let (q, _) = div_rem(v, x);
+        (u128::from(x) + q) >> 1
+    };
+    while r.checked_mul(r).is_none_or(|s| s > v) {
+        r -= 1;
+    }
+    while (r + 1).checked_mul(r + 1).is_some_and(|s| s <= v) {
+        r += 1;
+    }
+    r
+}
+
+/// [`isqrt`] for `v >= 2^64` by Newton's iteration alone (cores without a float root).
+#[inline]
+pub(crate) fn isqrt_newton(v: u128) -> u128 {
     // Upper bound: with v = w 4^k, w < 2^64, sqrt(v) < (isqrt(w) + 1) 2^k.
     let k = (128 - v.leading_zeros()).saturating_sub(62).div_ceil(2);
     let w = (v >> (2 * k)) as u64;
@@ -169,7 +216,9 @@ mod tests {
 
         #[test]
         fn div_rem_equals_u128_division(num in edge_u128(), den in edge_u64()) {
-            prop_assert_eq!(div_rem(num, den), (num / u128::from(den), (num % u128::from(den)) as u64));
+            let want = (num / u128::from(den), (num % u128::from(den)) as u64);
+            prop_assert_eq!(div_rem(num, den), want);
+            prop_assert_eq!(div_rem_knuth(num, den), want);
         }
 
         #[test]
@@ -201,6 +250,17 @@ mod tests {
             v ^= v << 17;
             for x in [v, v >> (v as u32 % 120), u128::MAX, 1 << 64, (1 << 64) - 1, (1 << 64) + 1] {
                 assert_eq!(isqrt(x), x.isqrt(), "{x}");
+                if x >= 1 << 64 {
+                    assert_eq!(isqrt_float(x), x.isqrt(), "{x}");
+                    assert_eq!(isqrt_newton(x), x.isqrt(), "{x}");
+                    let r = x.isqrt();
+                    for y in [r * r, r * r - 1, r * r + 2 * r] {
+                        if y >= 1 << 64 {
+                            assert_eq!(isqrt_float(y), y.isqrt(), "{y}");
+                            assert_eq!(isqrt_newton(y), y.isqrt(), "{y}");
+                        }
+                    }
+                }
                 let r = x.isqrt();
                 if r > 0 && r * r == x {
                     assert_eq!(isqrt(x - 1), r - 1);
@@ -213,10 +273,9 @@ mod tests {
     fn div_rem_edges() {
         for &den in &[1u64, 2, 3, 7, (1 << 32) - 1, 1 << 32, (1 << 32) + 1, u64::MAX] {
             for &num in &[0u128, 1, u128::MAX, u128::MAX - 1, 1 << 64, (1 << 64) - 1, 1 << 96] {
-                assert_eq!(
-                    div_rem(num, den),
-                    (num / u128::from(den), (num % u128::from(den)) as u64)
-                );
+                let want = (num / u128::from(den), (num % u128::from(den)) as u64);
+                assert_eq!(div_rem(num, den), want);
+                assert_eq!(div_rem_knuth(num, den), want);
             }
         }
     }

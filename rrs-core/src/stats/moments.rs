@@ -244,7 +244,7 @@ pub(crate) fn div_round(a: i128, n: u64) -> i128 {
 #[inline]
 fn isqrt(v: u128) -> u128 {
     match u64::try_from(v) {
-        Ok(v) => u128::from(v.isqrt()),
+        Ok(v) => u128::from(crate::q16::isqrt(v)),
         // Without the compiler's u128 root (large on 32-bit cores); equal results.
         Err(_) => crate::wide::isqrt(v),
     }
