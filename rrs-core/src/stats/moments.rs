@@ -124,19 +124,18 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
     }
 
     fn of_slice(xs: &[T]) -> Self {
-        // Two passes: the mean first, then squared deviations from it.
-        let mut acc = Self::EMPTY;
-        for &x in xs {
-            acc.n += 1;
-            acc.mean = acc.mean + (x - acc.mean) / T::from_count(acc.n);
+        // Two passes (the corrected two-pass algorithm of Chan, Golub and LeVeque): the mean
+        // from the sum, then the squared deviations from it, less the square of the
+        // deviations' sum over n (which removes the mean's rounding error to first order).
+        if xs.is_empty() {
+            return Self::EMPTY;
         }
-        let mut m2 = T::ZERO;
-        for &x in xs {
-            let d = x - acc.mean;
-            m2 = m2 + d * d;
-        }
-        acc.m2 = m2;
-        acc
+        let n = T::from_count(xs.len() as u64);
+        let [sum] = lane_sums(xs, |x| [x]);
+        let mean = sum / n;
+        let [dev, sq] = lane_sums(xs, |x| [x - mean, (x - mean) * (x - mean)]);
+        let m2 = sq - dev * dev / n;
+        Self { n: xs.len() as u64, mean: mean + dev / n, m2: Float::max(m2, T::ZERO) }
     }
 
     #[inline]
@@ -158,6 +157,35 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
         Float::sqrt(self.variance())
     }
 }
+
+/// Sums of `K` functions of the samples, each in [`LANES`] interleaved partial sums:
+/// independent additions that the processor overlaps (one running sum is a chain of
+/// dependent additions), and a smaller rounding error than one running sum.
+#[inline]
+fn lane_sums<T: Real, const K: usize>(xs: &[T], f: impl Fn(T) -> [T; K]) -> [T; K] {
+    let mut lanes = [[T::ZERO; LANES]; K];
+    let mut chunks = xs.chunks_exact(LANES);
+    for chunk in &mut chunks {
+        for (i, &x) in chunk.iter().enumerate() {
+            for (lane, v) in lanes.iter_mut().zip(f(x)) {
+                lane[i] = lane[i].sat_add(v);
+            }
+        }
+    }
+    let mut out = [T::ZERO; K];
+    for &x in chunks.remainder() {
+        for (o, v) in out.iter_mut().zip(f(x)) {
+            *o = o.sat_add(v);
+        }
+    }
+    for (o, lane) in out.iter_mut().zip(&lanes) {
+        *o = lane.iter().fold(*o, |acc, &l| acc.sat_add(l));
+    }
+    out
+}
+
+/// Partial sums per [`lane_sums`].
+const LANES: usize = 8;
 
 /// Exact sums of raw fixed-point values `S = sum(x)` and squares `Q = sum(x^2)` in `i128`.
 ///
