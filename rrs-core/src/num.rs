@@ -64,6 +64,12 @@ pub trait Real: Copy + PartialOrd + core::fmt::Debug + sealed::Sealed + 'static 
     fn from_count(n: u64) -> Self;
     /// False for NaN and infinities; always true in fixed point.
     fn is_finite(self) -> bool;
+    /// Whether every value of `xs` is finite: without an early exit, so that the check
+    /// vectorizes (batches are checked before they are changed).
+    #[inline]
+    fn all_finite(xs: &[Self]) -> bool {
+        xs.iter().fold(true, |ok, x| ok & x.is_finite())
+    }
     /// `self + rhs`, saturating in fixed point.
     fn sat_add(self, rhs: Self) -> Self;
     /// `self - rhs`, saturating in fixed point.

@@ -7,6 +7,9 @@ use crate::normalize::{Scale, normalize, normalize_with};
 use crate::num::Real;
 use crate::stats::{RunningStats, Statistics, Summary};
 
+/// Rewards per block of the batch loop (see [`Config::shape_batch_with`]).
+const BATCH_BLOCK: usize = 16;
+
 /// Everything that is chosen, nothing that runs: scale mode, scale floor, alpha rule and
 /// activation. The statistics kind is the shaper's type parameter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,7 +123,7 @@ impl<T: Real> Config<T> {
         inv_alpha: T::Work,
         rewards: &mut [T],
     ) -> Result<(), Error> {
-        if !rewards.iter().all(|r| r.is_finite()) {
+        if !T::all_finite(rewards) {
             return Err(Error::NonFinite);
         }
         let (mean, scale) = (stats.mean, self.scale.of(stats, self.eps));
@@ -133,9 +136,16 @@ impl<T: Real> Config<T> {
                 }
             }
             Activation::Rational => {
-                for r in rewards {
-                    *r = f_alpha_inv(x(*r), alpha, inv_alpha, Activation::Rational);
+                // Blocks of BATCH_BLOCK: the compiler vectorizes the inner loop into several
+                // vectors whose long dependency chains (two polynomials, two divisions)
+                // interleave. Each reward's arithmetic is unchanged.
+                let shape =
+                    |r: &mut T| *r = f_alpha_inv(x(*r), alpha, inv_alpha, Activation::Rational);
+                let (blocks, rest) = rewards.as_chunks_mut::<BATCH_BLOCK>();
+                for block in blocks {
+                    block.iter_mut().for_each(shape);
                 }
+                rest.iter_mut().for_each(shape);
             }
         }
         Ok(())

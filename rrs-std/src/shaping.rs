@@ -201,14 +201,14 @@ impl<T: Real> BatchShaper<T> {
     /// or infinite; the batch is then left untouched.
     pub fn shape_batch<S: Statistics<T>>(&self, stats: &S, rewards: &mut [T]) -> Result<(), Error> {
         let summary = stats.summary().ok_or(Error::Empty)?;
-        if !rewards.iter().all(|r| r.is_finite()) {
-            return Err(Error::NonFinite);
-        }
         let config = self.config();
         if let Some(alpha) = self.alpha() {
-            // RRS: the core's batch kernel (scale and 1/alpha once; vectorizes with the
-            // rational activation in floats).
+            // RRS: the core's batch kernel (checks the batch first; scale and 1/alpha once;
+            // vectorizes with the rational activation in floats).
             return config.shape_batch_with(&summary, alpha, rewards);
+        }
+        if !T::all_finite(rewards) {
+            return Err(Error::NonFinite);
         }
         for r in rewards {
             *r = self.shape_finite(&summary, &config, *r);
