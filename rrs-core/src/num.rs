@@ -233,11 +233,21 @@ macro_rules! impl_float {
             }
             #[inline]
             fn split_floor(self) -> (u32, Self) {
-                // 2^-65536 is zero in any float: no need to reduce further.
-                if self < 65536.0 {
-                    let k = self as u32;
-                    (k, self - k as $t)
+                // Floor by the magic-number trick: adding 2^MANTISSA rounds to an integer,
+                // which then sits in the low bits; one below if it rounded up. The same
+                // result as `self as u32`, but in operations with vector forms (a float to
+                // unsigned cast has none in SSE2, so batch loops went scalar for it).
+                const MAGIC: $t = (1u64 << $mantissa) as $t;
+                if (0.0..65536.0).contains(&self) {
+                    let b = self + MAGIC;
+                    let r = b - MAGIC;
+                    let up = r > self;
+                    let k = (b.to_bits() - MAGIC.to_bits()) as u32 - u32::from(up);
+                    (k, self - if up { r - 1.0 } else { r })
+                } else if self < 0.0 {
+                    (0, self)
                 } else {
+                    // 2^-65536 is zero in any float (and NaN stays out of the polynomial).
                     (u32::MAX, 0.0)
                 }
             }
@@ -510,4 +520,61 @@ mod fixed_impls {
 
     impl_fixed!(I16F16, i32, 16, I32F32, 1 << 15, i16f16_const, ExactMoments32, ExactSum64);
     impl_fixed!(I32F32, i64, 32, I32F32, 0, i32f32_const, ExactMoments<I32F32>, ExactSum<I32F32>);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    /// The former definition, by a saturating cast.
+    fn split_by_cast<T: Real + num_traits::Float>(x: T) -> (u32, T) {
+        if x < T::from_f64(65536.0) {
+            let k = x.to_f64() as u32;
+            (k, x - T::from_count(u64::from(k)))
+        } else {
+            (u32::MAX, T::ZERO)
+        }
+    }
+
+    fn check<T: Real + num_traits::Float + core::fmt::Debug>(x: T) {
+        let (k, f) = x.split_floor();
+        let (k0, f0) = split_by_cast(x);
+        assert_eq!(k, k0, "{x:?}");
+        assert!(f == f0 || (f.is_nan() && f0.is_nan()), "{x:?}: {f:?} vs {f0:?}");
+    }
+
+    #[test]
+    fn split_floor_equals_the_cast() {
+        let edges = [0.0, -0.0, 0.5, 1.0, 1.5, 2.5, 65535.0, 65536.0, 1e30, -1.0, -0.25];
+        for &x in &edges {
+            check(x as f32);
+            check(x);
+        }
+        for x in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE, 65535.996] {
+            check(x);
+        }
+        check(f64::NAN);
+        check(65535.999_999_999_99f64);
+        // Every f32 in [0, 64) at a stride, the neighbours of each integer up to 2^16, and
+        // random f64 values.
+        let mut bits = 0u32;
+        while f32::from_bits(bits) < 64.0 {
+            check(f32::from_bits(bits));
+            bits += 97;
+        }
+        for n in 0..65536u32 {
+            let x = n as f32;
+            check(x);
+            check(f32::from_bits(x.to_bits().wrapping_sub(1)));
+            check(f32::from_bits(x.to_bits() + 1));
+            let y = f64::from(n);
+            check(f64::from_bits(y.to_bits().wrapping_sub(1)));
+            check(f64::from_bits(y.to_bits() + 1));
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200_000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            check((state >> 11) as f64 / (1u64 << 53) as f64 * 70_000.0);
+        }
+    }
 }
