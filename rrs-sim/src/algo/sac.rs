@@ -42,6 +42,11 @@ struct Sample {
 impl Sample {
     /// Samples from the head's output `out` (`batch x 2 act_dim`: means, then log stds).
     fn draw(&mut self, out: &[f32], act_dim: usize, rng: &mut Pcg64) {
+        self.draw_with(out, act_dim, || rng.sample(StandardNormal));
+    }
+
+    /// [`draw`](Self::draw) with the standard normal draws from `normal`, in the same order.
+    fn draw_with(&mut self, out: &[f32], act_dim: usize, mut normal: impl FnMut() -> f32) {
         let b = out.len() / (2 * act_dim);
         for v in [&mut self.eps, &mut self.std, &mut self.action] {
             v.clear();
@@ -54,7 +59,7 @@ impl Sample {
                 let raw = row[act_dim + j];
                 let log_std = raw.clamp(LOG_STD_MIN, LOG_STD_MAX);
                 let std = log_std.exp();
-                let eps: f32 = rng.sample(StandardNormal);
+                let eps = normal();
                 let u = row[j] + std * eps;
                 let log_one_minus_tanh2 = 2.0 * (std::f32::consts::LN_2 - u - softplus(-2.0 * u));
                 logp += -0.5 * eps * eps - log_std - HALF_LOG_2PI - log_one_minus_tanh2;
@@ -197,13 +202,30 @@ impl Sac {
             opt.step(&mut critic.params, &s.grad_critic);
         }
 
-        // Policy: minimise mean(alpha * log pi(a|s) - min_i Q_i(s, a)), with the updated critics.
-        concat(&batch.obs, &s.pi.action, od, ad, &mut s.sa_pi);
+        self.policy_gradient(&batch.obs, alpha);
+        self.actor_opt.step(&mut self.actor.params, &self.scratch.grad_actor);
+
+        for (t, c) in self.critic_targets.iter_mut().zip(&self.critics) {
+            soft_update(&mut t.params, &c.params, self.hyper.tau);
+        }
+    }
+
+    /// The gradient of the policy loss `mean(alpha * log pi(a|s) - min_i Q_i(s, a))` with
+    /// respect to the actor's parameters, into `scratch.grad_actor`, for the actions that
+    /// `scratch.pi` drew from the actor's output on `obs` (in `scratch.actor`); the critics as
+    /// they are now. Returns the loss.
+    fn policy_gradient(&mut self, obs: &[f32], alpha: f32) -> f32 {
+        let (od, ad) = (self.obs_dim, self.act_dim);
+        let s = &mut self.scratch;
+        let b = s.pi.logp.len();
+        let bf = b as f32;
+        concat(obs, &s.pi.action, od, ad, &mut s.sa_pi);
         let [p0, p1] = &mut s.critic_pi;
         let q0 = self.critics[0].forward(p0, &s.sa_pi, b);
         let q1 = self.critics[1].forward(p1, &s.sa_pi, b);
         s.first_is_min.clear();
         s.first_is_min.extend(q0.iter().zip(q1).map(|(a, b)| a <= b));
+        let loss = (0..b).map(|i| alpha * s.pi.logp[i] - q0[i].min(q1[i])).sum::<f32>() / bf;
         // dL/da: -1/B through whichever critic is the minimum in each row.
         s.da.clear();
         s.da.resize(b * ad, 0.0);
@@ -239,12 +261,8 @@ impl Sac {
             }
         }
         s.grad_actor.resize(self.actor.params.len(), 0.0);
-        self.actor.backward(&mut s.actor, &batch.obs, &s.dout, Some(&mut s.grad_actor), None);
-        self.actor_opt.step(&mut self.actor.params, &s.grad_actor);
-
-        for (t, c) in self.critic_targets.iter_mut().zip(&self.critics) {
-            soft_update(&mut t.params, &c.params, h.tau);
-        }
+        self.actor.backward(&mut s.actor, obs, &s.dout, Some(&mut s.grad_actor), None);
+        loss
     }
 
     /// Multiply-adds of one update.
@@ -285,6 +303,68 @@ mod tests {
             let got = f64::from(sample.logp[0]);
             assert!((got - want).abs() < 1e-4 * want.abs().max(1.0), "{got} vs {want}");
         }
+    }
+
+    /// The policy loss at the actor's current parameters for fixed standard normal draws:
+    /// the same formulas as `update`, in f64 from here on.
+    fn policy_loss(sac: &Sac, obs: &[f32], eps: &[f32], alpha: f32) -> f64 {
+        let (od, ad) = (sac.obs_dim, sac.act_dim);
+        let b = obs.len() / od;
+        let mut cache = Cache::default();
+        let out = sac.actor.forward(&mut cache, obs, b).to_vec();
+        let mut sample = Sample::default();
+        let mut draws = eps.iter().copied();
+        sample.draw_with(&out, ad, || draws.next().unwrap());
+        let mut sa = Vec::new();
+        concat(obs, &sample.action, od, ad, &mut sa);
+        let q: Vec<Vec<f32>> =
+            sac.critics.iter().map(|c| c.forward(&mut Cache::default(), &sa, b).to_vec()).collect();
+        (0..b)
+            .map(|i| f64::from(alpha) * f64::from(sample.logp[i]) - f64::from(q[0][i].min(q[1][i])))
+            .sum::<f64>()
+            / b as f64
+    }
+
+    /// The whole policy gradient of an SAC step (through both critics' minimum, the tanh
+    /// squashing, the reparameterized sample and its log-probability) against central finite
+    /// differences of the loss, for every actor parameter.
+    #[test]
+    fn policy_gradient_matches_finite_differences() {
+        let mut hyper = Hyper::defaults(crate::algo::AlgoName::Sac);
+        hyper.hidden = vec![8, 7];
+        let (od, ad, b) = (3, 2, 5);
+        let mut rng = Pcg64::seed_from_u64(11);
+        let mut sac = Sac::new(&hyper, od, ad, &mut rng);
+        let obs: Vec<f32> = (0..b * od).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let eps: Vec<f32> = (0..b * ad).map(|_| rng.sample(StandardNormal)).collect();
+        let alpha = 0.3;
+
+        let out = sac.actor.forward(&mut sac.scratch.actor, &obs, b).to_vec();
+        let mut draws = eps.iter().copied();
+        sac.scratch.pi.draw_with(&out, ad, || draws.next().unwrap());
+        let loss = sac.policy_gradient(&obs, alpha);
+        assert!((f64::from(loss) - policy_loss(&sac, &obs, &eps, alpha)).abs() < 1e-5);
+        let grad = sac.scratch.grad_actor.clone();
+
+        let h = 1e-3f32;
+        let mut checked = 0;
+        for (p, &analytic) in grad.iter().enumerate() {
+            let mut plus = sac.clone();
+            plus.actor.params[p] += h;
+            let mut minus = sac.clone();
+            minus.actor.params[p] -= h;
+            let numeric = (policy_loss(&plus, &obs, &eps, alpha)
+                - policy_loss(&minus, &obs, &eps, alpha))
+                / (2.0 * f64::from(h));
+            let err = (f64::from(analytic) - numeric).abs();
+            assert!(
+                err <= 1e-3 + 1e-2 * numeric.abs(),
+                "param {p}: analytic {analytic} vs finite difference {numeric}"
+            );
+            checked += usize::from(numeric.abs() > 1e-4);
+        }
+        // Not a vacuous comparison of zeros: most parameters move the loss.
+        assert!(checked > grad.len() / 2, "{checked} of {}", grad.len());
     }
 
     #[test]
