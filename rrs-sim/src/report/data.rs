@@ -7,6 +7,7 @@ use anyhow::{Context, Result, bail};
 
 use crate::sweep::exec::RunRecord;
 use crate::sweep::layout::{RunState, train_files as tf};
+use crate::sweep::plan::Flag;
 
 /// One row of a run's metrics CSV. Missing or empty cells are NaN.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,6 +26,11 @@ pub struct Row {
     pub wall_s: f64,
 }
 
+/// Flags of `train` that change where and how a run reports or stops, never its results: they
+/// do not separate runs into settings.
+pub const OUTPUT_ONLY_FLAGS: [&str; 5] =
+    ["out", "resume", "checkpoint-every", "quiet", "stop-after"];
+
 /// One run's results.
 #[derive(Debug, Clone)]
 pub struct RunData {
@@ -40,7 +46,8 @@ pub struct RunData {
     pub shaping: String,
     /// `--seed`.
     pub seed: String,
-    /// Every other flag, `key=value` joined by `, ` (the "setting": noise, steps, ...).
+    /// Every other flag that can change results, `key=value` joined by `, ` (the "setting":
+    /// noise, steps, ...); not the [`OUTPUT_ONLY_FLAGS`].
     pub setting: String,
     /// Whether the run has its summary.
     pub finished: bool,
@@ -109,6 +116,20 @@ pub fn parse_metrics(text: &str) -> Result<Vec<Row>> {
     Ok(rows)
 }
 
+/// The setting of a run's flags: every flag but the table's axes (task, algorithm, variant,
+/// seed) and the [`OUTPUT_ONLY_FLAGS`], as `key=value` joined by `, `.
+pub fn setting_of(args: &[Flag]) -> String {
+    let setting: Vec<String> = args
+        .iter()
+        .filter(|f| {
+            !["task", "algo", "shaping", "seed"].contains(&f.flag.as_str())
+                && !OUTPUT_ONLY_FLAGS.contains(&f.flag.as_str())
+        })
+        .map(|f| format!("{}={}", f.flag, f.value.as_deref().unwrap_or("on")))
+        .collect();
+    setting.join(", ")
+}
+
 /// Reads the run in `dir` (its record and metrics).
 ///
 /// # Errors
@@ -126,12 +147,6 @@ pub fn read_run(dir: &Path) -> Result<RunData> {
         .and_then(|t| t.parse::<toml::Table>().ok())
         .and_then(|t| t.get("learn_steps_per_s").and_then(toml::Value::as_float));
     let get = |k: &str| run.get(k).unwrap_or("").to_string();
-    let setting: Vec<String> = run
-        .args
-        .iter()
-        .filter(|f| !["task", "algo", "shaping", "seed"].contains(&f.flag.as_str()))
-        .map(|f| format!("{}={}", f.flag, f.value.as_deref().unwrap_or("on")))
-        .collect();
     Ok(RunData {
         id: run.id.clone(),
         dir: dir.to_owned(),
@@ -143,7 +158,7 @@ pub fn read_run(dir: &Path) -> Result<RunData> {
             get("shaping").to_ascii_lowercase()
         },
         seed: get("seed"),
-        setting: setting.join(", "),
+        setting: setting_of(&run.args),
         finished: RunState::of(dir) == RunState::Finished,
         rows,
         learn_steps_per_s,
@@ -263,6 +278,21 @@ mod tests {
         assert_eq!(rows[1].wall_s, 2.5);
         assert!(parse_metrics("step,x\n1,2\n").is_err());
         assert!(parse_metrics("step,eval_mean\n1,abc\n").is_err());
+    }
+
+    #[test]
+    fn output_flags_do_not_make_a_setting() {
+        let flag = |f: &str, v: Option<&str>| Flag { flag: f.into(), value: v.map(Into::into) };
+        let args = [
+            flag("task", Some("hopper")),
+            flag("steps", Some("60000")),
+            flag("quiet", None),
+            flag("checkpoint-every", Some("1000")),
+            flag("reward-noise", Some("0.1")),
+            flag("out", Some("x")),
+        ];
+        assert_eq!(setting_of(&args), "steps=60000, reward-noise=0.1");
+        assert_eq!(setting_of(&args[2..4]), "");
     }
 
     #[test]

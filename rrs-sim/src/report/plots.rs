@@ -98,7 +98,10 @@ fn draw<DB: DrawingBackend>(
 ) -> Result<()> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plotting: {e:?}");
     root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
+    // Long titles (a setting of many flags) shrink to the width instead of being cut off.
+    let width = f64::from(root.dim_in_pixel().0);
+    let font = (width / (0.56 * title.chars().count().max(1) as f64)).clamp(9.0, 22.0);
+    let root = root.titled(title, ("sans-serif", font)).map_err(err)?;
     let cols = panels.len().clamp(1, 3);
     let rows = panels.len().div_ceil(cols);
     for (area, (task, series)) in root.split_evenly((rows, cols)).iter().zip(panels) {
