@@ -10,7 +10,8 @@ learning phase (evaluation excluded).
     python3 rrs-sim/benches/learner_vs_sb3.py --install-sb3   # first make build/sb3-venv
 
 `--install-sb3` makes a separate venv, build/sb3-venv, with stable-baselines3 2.9.0, gymnasium
-1.4.0 and mujoco 3.17.0. Only PyPI is reachable here, whose torch is the CUDA build (about 5 GB);
+1.4.0 with its MuJoCo extra (imageio) and mujoco 3.17.0. Only PyPI is reachable here, whose torch
+is the CUDA build (5.5 GB installed; about 3 minutes here);
 with a CPU wheel index reachable, pass `--torch-index URL`. Nothing is installed without the flag.
 """
 import argparse
@@ -83,7 +84,7 @@ def main():
         pip = [str(SB3_PY), "-m", "pip", "install", "-q"]
         if args.torch_index:
             subprocess.run(pip + ["--index-url", args.torch_index, "torch"], check=True)
-        subprocess.run(pip + ["stable-baselines3==2.9.0", "gymnasium==1.4.0", "mujoco==3.17.0"], check=True)
+        subprocess.run(pip + ["stable-baselines3==2.9.0", "gymnasium[mujoco]==1.4.0", "mujoco==3.17.0"], check=True)
 
     env = dict(os.environ, CARGO_TARGET_DIR=os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target")))
     subprocess.run(["cargo", "build", "-q", "--release", "-p", "rrs-sim"], cwd=ROOT, check=True, env=env)
