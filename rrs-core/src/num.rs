@@ -554,7 +554,7 @@ mod tests {
             check(x);
         }
         check(f64::NAN);
-        check(65535.999_999_999_99f64);
+        check(65_535.999_999_999_99_f64);
         // Every f32 in [0, 64) at a stride, the neighbours of each integer up to 2^16, and
         // random f64 values.
         let mut bits = 0u32;
