@@ -1,5 +1,5 @@
 //! ns per reward for one stream step (observe, then shape) of every numeric type and both
-//! statistics kinds, side by side in one run.
+//! statistics kinds, side by side in one run; the batch kernel; and the statistics alone.
 //!
 //! ```text
 //! cargo bench -p rrs-core --bench shaper
@@ -60,6 +60,38 @@ fn bench_one<T: Real, S: Statistics<T> + Default + Clone>(
     group.finish();
 }
 
+/// The statistics alone: push, then read the summary, per reward (the share of a stream step
+/// that the statistics kind decides).
+fn bench_stats<T: Real, S: Statistics<T> + Default + Clone>(c: &mut Criterion, stats: &str) {
+    let rs: Vec<T> = rewards().into_iter().map(T::from_f64).collect();
+    let mut warm = S::default();
+    for &r in &rs {
+        warm.push(r).unwrap();
+    }
+    let mut group = c.benchmark_group(format!("push+summary/{stats}"));
+    group.throughput(Throughput::Elements(STREAM as u64));
+    group
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(30);
+    group.bench_function(BenchmarkId::from_parameter(T::NAME), |b| {
+        b.iter_batched_ref(
+            || warm.clone(),
+            |s| {
+                let mut acc = T::ZERO;
+                for &r in &rs {
+                    s.push(black_box(r)).unwrap();
+                    let summary = s.summary().unwrap();
+                    acc = acc.sat_add(summary.std).sat_add(summary.max);
+                }
+                black_box(acc)
+            },
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    group.finish();
+}
+
 /// `Config::shape_batch_with` on a batch of 256, the learner's per-update shaping.
 fn bench_batch<T: Real>(c: &mut Criterion, label: &str, activation: Activation) {
     let rs: Vec<T> = rewards().into_iter().map(T::from_f64).collect();
@@ -98,6 +130,10 @@ fn benches(c: &mut Criterion) {
     bench_one::<f64, WindowStats<f64, 1024>>(c, "window1024", "f64 exact", Activation::Exact);
     bench_one::<I16F16, WindowStats<I16F16, 1024>>(c, "window1024", "I16F16", Activation::Rational);
     bench_one::<I32F32, WindowStats<I32F32, 1024>>(c, "window1024", "I32F32", Activation::Rational);
+    bench_stats::<f32, RunningStats<f32>>(c, "running");
+    bench_stats::<I16F16, RunningStats<I16F16>>(c, "running");
+    bench_stats::<f32, WindowStats<f32, 1024>>(c, "window1024");
+    bench_stats::<I16F16, WindowStats<I16F16, 1024>>(c, "window1024");
 }
 
 criterion_group!(shaper, benches);
