@@ -435,10 +435,16 @@ impl ExactMoments32 {
         let mr2 = u128::from(u64::from(am) * u64::from(r)) << 1;
         let d = self.sum_sq().wrapping_sub(n_m2);
         let d = if m >= 0 { d.wrapping_sub(mr2) } else { d.wrapping_add(mr2) };
-        // D < n 2^64: two 32-bit digits of quotient from the top word down.
-        let (q1, s) = crate::q16::div_digit((d >> 64) as u32, (d >> 32) as u32, self.n);
-        let (q0, s) = crate::q16::div_digit(s, d as u32, self.n);
-        let q = (u64::from(q1) << 32) | u64::from(q0);
+        // D < n 2^64: two 32-bit digits of quotient from the top word down (on x86-64 one
+        // native 128-by-64-bit division instead).
+        let (q, s) = if cfg!(target_arch = "x86_64") {
+            let (q, s) = crate::wide::div_rem(d, u64::from(self.n));
+            (q as u64, s as u32)
+        } else {
+            let (q1, s) = crate::q16::div_digit((d >> 64) as u32, (d >> 32) as u32, self.n);
+            let (q0, s) = crate::q16::div_digit(s, d as u32, self.n);
+            ((u64::from(q1) << 32) | u64::from(q0), s)
+        };
         let (sn, r2) = (u64::from(s) * u64::from(self.n), u64::from(r) * u64::from(r));
         if sn < r2 { q.saturating_sub(1) } else { q }
     }
