@@ -6,6 +6,7 @@ use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
+use super::steps::{CriticBuffers, PolicyBuffers, critic_step, deterministic_policy_step};
 use super::{Hyper, add_exploration_noise, backward_macs, concat};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
@@ -16,16 +17,11 @@ struct Scratch {
     actor_target: Cache,
     critic: Cache,
     critic_target: Cache,
-    critic_pi: Cache,
     sa: Vec<f32>,
     sa_next: Vec<f32>,
-    sa_pi: Vec<f32>,
     target: Vec<f32>,
-    dq: Vec<f32>,
-    dsa: Vec<f32>,
-    da: Vec<f32>,
-    grad_actor: Vec<f32>,
-    grad_critic: Vec<f32>,
+    critic_bufs: CriticBuffers,
+    policy: PolicyBuffers,
 }
 
 /// The DDPG learner.
@@ -48,12 +44,7 @@ pub struct Ddpg {
 impl Ddpg {
     /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
     pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
-        let sizes = |i: usize, o: usize| {
-            let mut s = vec![i];
-            s.extend(&hyper.hidden);
-            s.push(o);
-            s
-        };
+        let sizes = |i: usize, o: usize| hyper.layer_sizes(i, o);
         let actor = Mlp::new(&sizes(obs_dim, act_dim), Output::Tanh, rng);
         let critic = Mlp::new(&sizes(obs_dim + act_dim, 1), Output::Identity, rng);
         Self {
@@ -96,27 +87,11 @@ impl Ddpg {
         }
 
         concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
-        let q = self.critic.forward(&mut s.critic, &s.sa, b);
-        s.dq.clear();
-        s.dq.extend(q.iter().zip(&s.target).map(|(q, y)| 2.0 * (q - y) / b as f32));
-        s.grad_critic.resize(self.critic.params.len(), 0.0);
-        self.critic.backward(&mut s.critic, &s.sa, &s.dq, Some(&mut s.grad_critic), None);
-        self.critic_opt.step(&mut self.critic.params, &s.grad_critic);
+        let (critic, opt) = (&mut self.critic, &mut self.critic_opt);
+        critic_step(critic, opt, &mut s.critic, &s.sa, &s.target, 2.0, &mut s.critic_bufs);
 
-        let pi = self.actor.forward(&mut s.actor, &batch.obs, b);
-        concat(&batch.obs, pi, od, ad, &mut s.sa_pi);
-        self.critic.forward(&mut s.critic_pi, &s.sa_pi, b);
-        s.dq.clear();
-        s.dq.resize(b, -1.0 / b as f32);
-        s.dsa.resize(b * (od + ad), 0.0);
-        self.critic.backward(&mut s.critic_pi, &s.sa_pi, &s.dq, None, Some(&mut s.dsa));
-        s.da.clear();
-        for row in s.dsa.chunks_exact(od + ad) {
-            s.da.extend_from_slice(&row[od..]);
-        }
-        s.grad_actor.resize(self.actor.params.len(), 0.0);
-        self.actor.backward(&mut s.actor, &batch.obs, &s.da, Some(&mut s.grad_actor), None);
-        self.actor_opt.step(&mut self.actor.params, &s.grad_actor);
+        let (actor, opt, critic) = (&mut self.actor, &mut self.actor_opt, &self.critic);
+        deterministic_policy_step(actor, opt, critic, &batch.obs, od, ad, &mut s.policy);
 
         soft_update(&mut self.critic_target.params, &self.critic.params, h.tau);
         soft_update(&mut self.actor_target.params, &self.actor.params, h.tau);

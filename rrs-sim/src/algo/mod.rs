@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 pub mod ddpg;
 pub mod sac;
+mod steps;
 pub mod td3;
 
 pub use ddpg::Ddpg;
@@ -97,6 +98,14 @@ pub struct Hyper {
 }
 
 impl Hyper {
+    /// Layer widths of a network from `inputs` through the hidden layers to `outputs`.
+    pub fn layer_sizes(&self, inputs: usize, outputs: usize) -> Vec<usize> {
+        let mut sizes = vec![inputs];
+        sizes.extend(&self.hidden);
+        sizes.push(outputs);
+        sizes
+    }
+
     /// The defaults of the papers and reference code for `algo`: 256-256 networks for TD3 and
     /// SAC, 400-300 for OurDDPG; batch 256, gamma 0.99, tau 0.005, Adam 3e-4.
     pub fn defaults(algo: AlgoName) -> Self {

@@ -13,6 +13,7 @@ use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
+use super::steps::{CriticBuffers, critic_step};
 use super::{Hyper, backward_macs, concat};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
@@ -94,7 +95,7 @@ struct Scratch {
     da: Vec<f32>,
     dout: Vec<f32>,
     grad_actor: Vec<f32>,
-    grad_critic: Vec<f32>,
+    critic_bufs: CriticBuffers,
 }
 
 /// The SAC learner.
@@ -119,12 +120,7 @@ pub struct Sac {
 impl Sac {
     /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
     pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
-        let sizes = |i: usize, o: usize| {
-            let mut s = vec![i];
-            s.extend(&hyper.hidden);
-            s.push(o);
-            s
-        };
+        let sizes = |i: usize, o: usize| hyper.layer_sizes(i, o);
         let actor = Mlp::new(&sizes(obs_dim, 2 * act_dim), Output::Identity, rng);
         let critics =
             [(); 2].map(|()| Mlp::new(&sizes(obs_dim + act_dim, 1), Output::Identity, rng));
@@ -194,12 +190,7 @@ impl Sac {
         // Critics: half the sum of the two mean squared errors.
         concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
         for (c, (critic, opt)) in self.critics.iter_mut().zip(&mut self.critic_opts).enumerate() {
-            let q = critic.forward(&mut s.critic[c], &s.sa, b);
-            s.dq.clear();
-            s.dq.extend(q.iter().zip(&s.target).map(|(q, y)| (q - y) / bf));
-            s.grad_critic.resize(critic.params.len(), 0.0);
-            critic.backward(&mut s.critic[c], &s.sa, &s.dq, Some(&mut s.grad_critic), None);
-            opt.step(&mut critic.params, &s.grad_critic);
+            critic_step(critic, opt, &mut s.critic[c], &s.sa, &s.target, 1.0, &mut s.critic_bufs);
         }
 
         self.policy_gradient(&batch.obs, alpha);

@@ -8,6 +8,7 @@ use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
+use super::steps::{CriticBuffers, PolicyBuffers, critic_step, deterministic_policy_step};
 use super::{Hyper, add_exploration_noise, backward_macs, concat};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
@@ -18,17 +19,12 @@ struct Scratch {
     actor_target: Cache,
     critic: [Cache; 2],
     critic_target: [Cache; 2],
-    critic_pi: Cache,
     next_action: Vec<f32>,
     sa: Vec<f32>,
     sa_next: Vec<f32>,
-    sa_pi: Vec<f32>,
     target: Vec<f32>,
-    dq: Vec<f32>,
-    dsa: Vec<f32>,
-    da: Vec<f32>,
-    grad_actor: Vec<f32>,
-    grad_critic: Vec<f32>,
+    critic_bufs: CriticBuffers,
+    policy: PolicyBuffers,
 }
 
 /// The TD3 learner.
@@ -52,12 +48,7 @@ pub struct Td3 {
 impl Td3 {
     /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
     pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
-        let sizes = |i: usize, o: usize| {
-            let mut s = vec![i];
-            s.extend(&hyper.hidden);
-            s.push(o);
-            s
-        };
+        let sizes = |i: usize, o: usize| hyper.layer_sizes(i, o);
         let actor = Mlp::new(&sizes(obs_dim, act_dim), Output::Tanh, rng);
         let critics =
             [(); 2].map(|()| Mlp::new(&sizes(obs_dim + act_dim, 1), Output::Identity, rng));
@@ -118,12 +109,7 @@ impl Td3 {
         // Critics: sum of the two mean squared errors.
         concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
         for (c, (critic, opt)) in self.critics.iter_mut().zip(&mut self.critic_opts).enumerate() {
-            let q = critic.forward(&mut s.critic[c], &s.sa, b);
-            s.dq.clear();
-            s.dq.extend(q.iter().zip(&s.target).map(|(q, y)| 2.0 * (q - y) / b as f32));
-            s.grad_critic.resize(critic.params.len(), 0.0);
-            critic.backward(&mut s.critic[c], &s.sa, &s.dq, Some(&mut s.grad_critic), None);
-            opt.step(&mut critic.params, &s.grad_critic);
+            critic_step(critic, opt, &mut s.critic[c], &s.sa, &s.target, 2.0, &mut s.critic_bufs);
         }
         self.updates += 1;
         if !self.updates.is_multiple_of(u64::from(h.policy_delay.max(1))) {
@@ -131,20 +117,8 @@ impl Td3 {
         }
 
         // Policy: maximise Q_1(s, pi(s)).
-        let pi = self.actor.forward(&mut s.actor, &batch.obs, b);
-        concat(&batch.obs, pi, od, ad, &mut s.sa_pi);
-        self.critics[0].forward(&mut s.critic_pi, &s.sa_pi, b);
-        s.dq.clear();
-        s.dq.resize(b, -1.0 / b as f32);
-        s.dsa.resize(b * (od + ad), 0.0);
-        self.critics[0].backward(&mut s.critic_pi, &s.sa_pi, &s.dq, None, Some(&mut s.dsa));
-        s.da.clear();
-        for row in s.dsa.chunks_exact(od + ad) {
-            s.da.extend_from_slice(&row[od..]);
-        }
-        s.grad_actor.resize(self.actor.params.len(), 0.0);
-        self.actor.backward(&mut s.actor, &batch.obs, &s.da, Some(&mut s.grad_actor), None);
-        self.actor_opt.step(&mut self.actor.params, &s.grad_actor);
+        let (actor, opt, critic) = (&mut self.actor, &mut self.actor_opt, &self.critics[0]);
+        deterministic_policy_step(actor, opt, critic, &batch.obs, od, ad, &mut s.policy);
 
         for (t, c) in self.critic_targets.iter_mut().zip(&self.critics) {
             soft_update(&mut t.params, &c.params, h.tau);

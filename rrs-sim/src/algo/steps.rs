@@ -1,0 +1,74 @@
+//! The gradient steps the learners share: a critic's regression onto its target (TD3, SAC,
+//! DDPG) and the deterministic policy step through a critic (TD3, DDPG). Each is one Adam step
+//! with reusable buffers.
+use super::concat;
+use crate::nn::{Adam, Cache, Mlp};
+
+/// Buffers of [`critic_step`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CriticBuffers {
+    dq: Vec<f32>,
+    grad: Vec<f32>,
+}
+
+/// One Adam step of `critic` on the squared error of its values on `sa` (forward pass cached
+/// in `cache`) against `target`, with the loss gradient `grad_scale * (q - y) / B` per row: 2
+/// for a mean squared error (TD3, DDPG), 1 for half of one (SAC).
+pub(crate) fn critic_step(
+    critic: &mut Mlp,
+    opt: &mut Adam,
+    cache: &mut Cache,
+    sa: &[f32],
+    target: &[f32],
+    grad_scale: f32,
+    bufs: &mut CriticBuffers,
+) {
+    let b = target.len();
+    let q = critic.forward(cache, sa, b);
+    bufs.dq.clear();
+    bufs.dq.extend(q.iter().zip(target).map(|(q, y)| grad_scale * (q - y) / b as f32));
+    bufs.grad.resize(critic.params.len(), 0.0);
+    critic.backward(cache, sa, &bufs.dq, Some(&mut bufs.grad), None);
+    opt.step(&mut critic.params, &bufs.grad);
+}
+
+/// Buffers of [`deterministic_policy_step`].
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PolicyBuffers {
+    actor: Cache,
+    critic: Cache,
+    sa: Vec<f32>,
+    dq: Vec<f32>,
+    dsa: Vec<f32>,
+    da: Vec<f32>,
+    grad: Vec<f32>,
+}
+
+/// One Adam step of a deterministic `actor` on `-mean critic(s, actor(s))` over the
+/// observations `obs` (`obs_dim` each): the critic's input gradient with respect to the action,
+/// fed to the actor's backward pass.
+pub(crate) fn deterministic_policy_step(
+    actor: &mut Mlp,
+    opt: &mut Adam,
+    critic: &Mlp,
+    obs: &[f32],
+    obs_dim: usize,
+    act_dim: usize,
+    bufs: &mut PolicyBuffers,
+) {
+    let b = obs.len() / obs_dim;
+    let pi = actor.forward(&mut bufs.actor, obs, b);
+    concat(obs, pi, obs_dim, act_dim, &mut bufs.sa);
+    critic.forward(&mut bufs.critic, &bufs.sa, b);
+    bufs.dq.clear();
+    bufs.dq.resize(b, -1.0 / b as f32);
+    bufs.dsa.resize(b * (obs_dim + act_dim), 0.0);
+    critic.backward(&mut bufs.critic, &bufs.sa, &bufs.dq, None, Some(&mut bufs.dsa));
+    bufs.da.clear();
+    for row in bufs.dsa.chunks_exact(obs_dim + act_dim) {
+        bufs.da.extend_from_slice(&row[obs_dim..]);
+    }
+    bufs.grad.resize(actor.params.len(), 0.0);
+    actor.backward(&mut bufs.actor, obs, &bufs.da, Some(&mut bufs.grad), None);
+    opt.step(&mut actor.params, &bufs.grad);
+}
