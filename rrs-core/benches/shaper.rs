@@ -8,7 +8,10 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{
+    BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
+};
 use rrs_core::fixed::types::{I16F16, I32F32};
 use rrs_core::{Activation, Config, Real, RunningStats, Shaper, Statistics, WindowStats};
 
@@ -22,6 +25,17 @@ fn rewards() -> Vec<f64> {
             ((state >> 11) as f64 / (1u64 << 53) as f64) * 8.0 - 3.0
         })
         .collect()
+}
+
+/// A benchmark group whose iterations run the whole stream of [`STREAM`] rewards.
+fn stream_group(c: &mut Criterion, name: String) -> BenchmarkGroup<'_, WallTime> {
+    let mut group = c.benchmark_group(name);
+    group.throughput(Throughput::Elements(STREAM as u64));
+    group
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(30);
+    group
 }
 
 fn bench_one<T: Real, S: Statistics<T> + Default + Clone>(
@@ -38,12 +52,7 @@ fn bench_one<T: Real, S: Statistics<T> + Default + Clone>(
     for &r in &rs {
         warm.observe(r).unwrap();
     }
-    let mut group = c.benchmark_group(format!("observe+shape/{stats}"));
-    group.throughput(Throughput::Elements(STREAM as u64));
-    group
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(30);
+    let mut group = stream_group(c, format!("observe+shape/{stats}"));
     group.bench_function(BenchmarkId::from_parameter(label), |b| {
         b.iter_batched_ref(
             || warm.clone(),
@@ -68,12 +77,7 @@ fn bench_stats<T: Real, S: Statistics<T> + Default + Clone>(c: &mut Criterion, s
     for &r in &rs {
         warm.push(r).unwrap();
     }
-    let mut group = c.benchmark_group(format!("push+summary/{stats}"));
-    group.throughput(Throughput::Elements(STREAM as u64));
-    group
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(30);
+    let mut group = stream_group(c, format!("push+summary/{stats}"));
     group.bench_function(BenchmarkId::from_parameter(T::NAME), |b| {
         b.iter_batched_ref(
             || warm.clone(),
