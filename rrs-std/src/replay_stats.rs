@@ -357,7 +357,7 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
             && head < capacity
             && (len == capacity || head == len)
             && p.acc.count() == len as u64
-            && p.ring.iter().all(|r| r.is_finite());
+            && T::all_finite(&p.ring);
         if !consistent {
             return Err("reward statistics: inconsistent ring, head and counts".into());
         }
