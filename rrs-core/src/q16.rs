@@ -90,9 +90,21 @@ pub(crate) fn div_digit_hw(u1: u32, u0: u32, v: u32) -> (u32, u32) {
     ((q1 << 16) | q0, r)
 }
 
-/// `(n / d, n % d)` for `d > 0`: two 32-bit digits.
+/// `(n / d, n % d)` for `d > 0`: two 32-bit digits on 32-bit cores, one native division on
+/// 64-bit hosts.
 #[inline]
 pub(crate) fn div_u64(n: u64, d: u32) -> (u64, u32) {
+    if cfg!(target_pointer_width = "32") {
+        div_u64_digits(n, d)
+    } else {
+        let d = u64::from(d.max(1));
+        (n / d, (n % d) as u32)
+    }
+}
+
+/// [`div_u64`] by two 32-bit digits of [`div_digit`] (32-bit cores; tested on every host).
+#[inline]
+pub(crate) fn div_u64_digits(n: u64, d: u32) -> (u64, u32) {
     let (q1, r) = div_digit(0, (n >> 32) as u32, d);
     let (q0, r) = div_digit(r, n as u32, d);
     ((u64::from(q1) << 32) | u64::from(q0), r)
@@ -223,18 +235,19 @@ fn mul30(a: i32, b: i32) -> i32 {
     ((i64::from(a) * i64::from(b)) >> 30) as i32
 }
 
-/// Horner's rule at `x` in `[0, 1]` (`Q2.30`); partial sums stay within `[-2, 2]`. Out of
-/// line on 32-bit targets: it is the loop both polynomials share.
+/// A degree-6 polynomial at `x` in `[0, 1]` (`Q2.30`) by Estrin's scheme: `x^2` and `x^4`,
+/// then three independent pairs, so the products form three levels instead of Horner's chain
+/// of six (the activation is latency-bound, two polynomials in a row). Every partial sum stays
+/// within `[-2, 2]` for both tables. Out of line on 32-bit targets: both polynomials share it.
 #[cfg_attr(target_pointer_width = "32", inline(never))]
 #[cfg_attr(not(target_pointer_width = "32"), inline)]
-fn horner(c: &[i32; 7], x: i32) -> i32 {
-    let mut y = c[6];
-    let mut i = 6;
-    while i > 0 {
-        i -= 1;
-        y = mul30(y, x) + c[i];
-    }
-    y
+fn poly(c: &[i32; 7], x: i32) -> i32 {
+    let x2 = mul30(x, x);
+    let x4 = mul30(x2, x2);
+    let a = c[0] + mul30(c[1], x);
+    let b = c[2] + mul30(c[3], x);
+    let d = c[4] + mul30(c[5], x) + mul30(c[6], x2);
+    a + mul30(b, x2) + mul30(d, x4)
 }
 
 /// `e^-|u|` for `|u| = ua / 2^32 < 64`, as `(p, k)` with `e = p 2^-30 2^-k`, `p` in
@@ -245,7 +258,7 @@ fn exp_neg(ua: u64) -> (i32, u32) {
     let v = mul_shr(LOG2_E_Q31, ua, 31);
     let k = (v >> 32) as u32;
     let f = ((v as u32) >> 2) as i32;
-    (horner(&P, f), k)
+    (poly(&P, f), k)
 }
 
 /// The pieces of the activation at `u`: `(p, k, s, l)` with `e = p 2^-30 2^-k`,
@@ -262,7 +275,7 @@ fn pieces(ua: u64) -> Option<(i32, u32, i32, i32)> {
     // s = 2^60 / (2^30 + e), at most one unit of 2^-30 low; s in [1/2, 1].
     let (s, _) = div_u64(1 << 60, ONE as u32 + e);
     let s = s as i32;
-    let l = mul30(p, horner(&Q, e as i32));
+    let l = mul30(p, poly(&Q, e as i32));
     Some((p, k, s, l))
 }
 
@@ -356,6 +369,14 @@ mod tests {
             prop_assert_eq!(div_digit(hi, lo, d), want);
             prop_assert_eq!(div_digit_hw(d - 1, u32::MAX, d).0, ((((u64::from(d) - 1) << 32) | 0xffff_ffff) / u64::from(d)) as u32);
             prop_assert_eq!(div_digit_serial(d - 1, u32::MAX, d).0, ((((u64::from(d) - 1) << 32) | 0xffff_ffff) / u64::from(d)) as u32);
+        }
+
+        #[test]
+        fn div_u64_equals_u64_division(n: u64, d in prop_oneof![1u32..4, 1u32.., Just(u32::MAX)]) {
+            let want = (n / u64::from(d), (n % u64::from(d)) as u32);
+            prop_assert_eq!(div_u64(n, d), want);
+            prop_assert_eq!(div_u64_digits(n, d), want);
+            prop_assert_eq!(div_u64_digits(n >> 20, d), div_u64(n >> 20, d));
         }
 
         #[test]
@@ -474,8 +495,8 @@ mod tests {
     #[test]
     fn polynomial_ends() {
         // p(0) = 1 exactly; p(1) within a few units of 1/2.
-        assert_eq!(horner(&P, 0), ONE);
-        assert!((horner(&P, ONE - 1) - ONE / 2).abs() < 8);
+        assert_eq!(poly(&P, 0), ONE);
+        assert!((poly(&P, ONE - 1) - ONE / 2).abs() < 8);
         assert_eq!(LOG2_E_Q31, 3_098_164_009);
     }
 }
