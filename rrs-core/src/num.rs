@@ -478,7 +478,7 @@ mod fixed_impls {
                     if <$bits>::BITS == 32 {
                         $t::from_bits(crate::q16::g(self.to_bits() as i32) as $bits)
                     } else {
-                        crate::activation::g_rational_generic(self)
+                        $t::from_bits(crate::q16::g_i32f32(self.to_bits() as i64) as $bits)
                     }
                 }
                 #[inline]
@@ -486,7 +486,7 @@ mod fixed_impls {
                     if <$bits>::BITS == 32 {
                         $t::from_bits(crate::q16::sigmoid(self.to_bits() as i32) as $bits)
                     } else {
-                        crate::activation::sigmoid_rational_generic(self)
+                        $t::from_bits(crate::q16::sigmoid_i32f32(self.to_bits() as i64) as $bits)
                     }
                 }
                 #[inline]
@@ -496,18 +496,23 @@ mod fixed_impls {
                     inv_alpha: $work,
                     activation: crate::activation::Activation,
                 ) -> Self {
+                    // Every evaluation is the rational one in fixed point.
+                    let _ = activation;
+                    if alpha <= $t::ZERO {
+                        // Outside the domain (alpha > 0): the smallest value, as before.
+                        return $t::DELTA;
+                    }
+                    let inv = inv_alpha.to_bits().max(0) as u64;
                     if <$bits>::BITS == 32 {
-                        // Every evaluation is the rational one in fixed point.
                         let (x, a) = (x.to_bits() as i32, alpha.to_bits() as i32);
-                        if a <= 0 {
-                            // Outside the domain (alpha > 0): the smallest value, as before.
-                            return $t::DELTA;
-                        }
                         let u = i64::from(x) * i64::from(a);
-                        let inv = inv_alpha.to_bits().max(0) as u64;
                         $t::from_bits(crate::q16::f_alpha(x, u, inv) as $bits)
                     } else {
-                        crate::activation::f_alpha_inv_generic(x, alpha, inv_alpha, activation)
+                        // u = alpha x in Q32.32, saturated (|u| >= 64 is a tail either way).
+                        let (x, a) = (x.to_bits() as i64, alpha.to_bits() as i64);
+                        let u = (i128::from(x) * i128::from(a)) >> 32;
+                        let u = u.clamp(i128::from(i64::MIN), i128::from(i64::MAX)) as i64;
+                        $t::from_bits(crate::q16::f_alpha_i32f32(x, u, inv) as $bits)
                     }
                 }
                 #[inline]

@@ -187,7 +187,7 @@ fn shr(v: u64, sh: u32) -> u64 {
     v.checked_shr(sh).unwrap_or(0)
 }
 
-/// `floor(m * w / 2^sh)` for `sh >= 31` (the 96-bit product in two 32 x 32 -> 64-bit pieces),
+/// `floor(m * w / 2^sh)` for `sh >= 1` (the 96-bit product in two 32 x 32 -> 64-bit pieces),
 /// saturating to `u64::MAX` if it does not fit.
 #[inline]
 fn mul_shr(m: u32, w: u64, sh: u32) -> u64 {
@@ -197,7 +197,7 @@ fn mul_shr(m: u32, w: u64, sh: u32) -> u64 {
     if sh >= 32 {
         shr(hi, sh - 32)
     } else {
-        // Only sh = 31 here: one more bit from the low word.
+        // 1 <= sh < 32: 32 - sh more bits from the low word.
         let s = 32 - sh;
         if hi >> (64 - s) != 0 { u64::MAX } else { (hi << s) | ((lo as u32) >> sh) as u64 }
     }
@@ -279,31 +279,46 @@ fn pieces(ua: u64) -> Option<(i32, u32, i32, i32)> {
     Some((p, k, s, l))
 }
 
-/// `f_alpha(x) = g(alpha x) / alpha` on raw values: `x` (`Q16.16`), `u = alpha x` exactly
-/// (`Q32.32`, as `x * alpha` of the raw values), `inv = 1 / alpha` (`Q32.32`, `> 0`). Result
-/// rounded to nearest `Q16.16`, saturating, at least one LSB.
+/// `f_alpha(x) = g(alpha x) / alpha` in `Q32.32`, rounded down, from the raw values of
+/// `max(x, 0)` (`Q32.32`), `u = alpha x` (`Q32.32`) and `inv = 1 / alpha` (`Q32.32`, `> 0`):
+/// the part [`f_alpha`] (`I16F16`) and [`f_alpha_i32f32`] share.
 ///
 /// With `e = e^-|u|`, `l = ln(1 + e)`, `s = 1 / (1 + e)`: for `u >= 0`, `g(u) / alpha =
 /// x - x e s + l s / alpha` (`g = u - (u e - l) s` divided by alpha; `x` is exact, so large
 /// inputs lose nothing), and for `u < 0`, `e l s / alpha`.
+#[inline]
+fn f_alpha_q32(xu: u64, u: i64, inv: u64) -> u64 {
+    match pieces(u.unsigned_abs()) {
+        None if u >= 0 => xu,
+        None => 0,
+        Some((p, k, s, l)) if u >= 0 => {
+            // x e s = x (p s) 2^-30 2^-k <= x: no underflow below.
+            let t1 = mul_shr(mul30(p, s) as u32, xu, 30 + k);
+            let t2 = mul_shr(mul30(l, s) as u32, inv, 30 + k);
+            (xu - t1).saturating_add(t2)
+        }
+        Some((p, k, s, l)) => mul_shr(mul30(mul30(p, l), s) as u32, inv, 30 + 2 * k),
+    }
+}
+
+/// `f_alpha(x) = g(alpha x) / alpha` for `I16F16` on raw values: `x` (`Q16.16`), `u = alpha x`
+/// exactly (`Q32.32`, as `x * alpha` of the raw values), `inv = 1 / alpha` (`Q32.32`, `> 0`).
+/// Result rounded to nearest `Q16.16`, saturating, at least one LSB.
 #[cfg_attr(target_pointer_width = "32", inline(never))]
 #[cfg_attr(not(target_pointer_width = "32"), inline)]
 pub(crate) fn f_alpha(x: i32, u: i64, inv: u64) -> i32 {
-    let ua = u.unsigned_abs();
-    // x and u have the same sign (alpha > 0); x >= 0 in the first branch.
-    let xu = x.max(0) as u32;
-    let y: u64 = match pieces(ua) {
-        None if u >= 0 => u64::from(xu) << 16,
-        None => 0,
-        Some((p, k, s, l)) if u >= 0 => {
-            // x e s in Q32.32: (Q16.16 * Q2.30) >> 14, then 2^-k.
-            let t1 = shr(mul(xu, mul30(p, s) as u32), 14 + k);
-            let t2 = mul_shr(mul30(l, s) as u32, inv, 30 + k);
-            ((u64::from(xu) << 16) - t1).saturating_add(t2)
-        }
-        Some((p, k, s, l)) => mul_shr(mul30(mul30(p, l), s) as u32, inv, 30 + 2 * k),
-    };
+    // x and u have the same sign (alpha > 0).
+    let y = f_alpha_q32(u64::from(x.max(0) as u32) << 16, u, inv);
     (y.saturating_add(1 << 15) >> 16).clamp(1, i32::MAX as u64) as i32
+}
+
+/// [`f_alpha`] for `I32F32` on raw values: `x` (`Q32.32`), `u = alpha x` (`Q32.32`, saturated),
+/// `inv = 1 / alpha` (`Q32.32`, `> 0`), from the same `Q2.30` pieces. Result `Q32.32` rounded
+/// down, saturating, at least one LSB.
+#[cfg_attr(target_pointer_width = "32", inline(never))]
+#[cfg_attr(not(target_pointer_width = "32"), inline)]
+pub(crate) fn f_alpha_i32f32(x: i64, u: i64, inv: u64) -> i64 {
+    f_alpha_q32(x.max(0) as u64, u, inv).clamp(1, i64::MAX as u64) as i64
 }
 
 /// `g(u) = sigmoid(u) softplus(u)` on a raw `Q16.16` value: [`f_alpha`] with alpha 1.
@@ -312,17 +327,29 @@ pub(crate) fn g(u: i32) -> i32 {
     f_alpha(u, i64::from(u) << 16, 1 << 32)
 }
 
-/// `sigmoid(u) = 1 / (1 + e^-u)` on a raw `Q16.16` value, rounded to nearest.
+/// `g(u)` on a raw `Q32.32` value: [`f_alpha_i32f32`] with alpha 1.
 #[inline]
-pub(crate) fn sigmoid(u: i32) -> i32 {
-    let ua = (i64::from(u) << 16).unsigned_abs();
-    let v = match pieces(ua) {
-        None => return if u >= 0 { 1 << 16 } else { 0 },
-        // s in Q2.30 to Q16.16.
+pub(crate) fn g_i32f32(u: i64) -> i64 {
+    f_alpha_i32f32(u, u, 1 << 32)
+}
+
+/// `sigmoid(u) = 1 / (1 + e^-u)` on a raw `Q32.32` value, in `Q32.32` rounded down.
+#[inline]
+pub(crate) fn sigmoid_i32f32(u: i64) -> i64 {
+    let v = match pieces(u.unsigned_abs()) {
+        None => return if u >= 0 { 1 << 32 } else { 0 },
+        // s in Q2.30 to Q32.32.
         Some((_, _, s, _)) if u >= 0 => u64::from(s as u32) << 2,
         Some((p, k, s, _)) => shr(u64::from(mul30(p, s) as u32) << 2, k),
     };
-    // v in Q.32; round to Q16.16.
+    v as i64
+}
+
+/// `sigmoid(u) = 1 / (1 + e^-u)` on a raw `Q16.16` value, rounded to nearest.
+#[inline]
+pub(crate) fn sigmoid(u: i32) -> i32 {
+    let v = sigmoid_i32f32(i64::from(u) << 16);
+    // v in Q32.32 (at most 2^32); round to Q16.16.
     ((v + (1 << 15)) >> 16) as i32
 }
 
@@ -418,7 +445,7 @@ mod tests {
         }
 
         #[test]
-        fn mul_shr_equals_u128(m: u32, w: u64, sh in 31u32..100) {
+        fn mul_shr_equals_u128(m: u32, w: u64, sh in 1u32..100) {
             let want = (u128::from(m) * u128::from(w)).checked_shr(sh).unwrap_or(0);
             let want = u64::try_from(want).unwrap_or(u64::MAX);
             prop_assert_eq!(mul_shr(m, w, sh), want);
