@@ -221,16 +221,22 @@ impl<T: Fixed> ExactMoments<T> {
         self.variance_raw_from(div_rem_euclid(self.sum, self.n))
     }
 
+    /// `D = sum((x - m)^2) = Q - n m^2 - 2 m r`, exact in wrapping 128-bit arithmetic because
+    /// the true `D` fits, given `(m, r) = div_rem_euclid(S, n)`.
+    #[inline]
+    fn deviations(&self, (m, r): (i128, i128)) -> u128 {
+        let n = i128::from(self.n);
+        self.sum_sq
+            .wrapping_sub(n.wrapping_mul(m.wrapping_mul(m)))
+            .wrapping_sub(2i128.wrapping_mul(m).wrapping_mul(r)) as u128
+    }
+
     /// [`variance_raw`](Self::variance_raw) given `(m, r) = div_rem_euclid(S, n)`, `n > 0`.
     fn variance_raw_from(&self, (m, r): (i128, i128)) -> Option<u128> {
         if self.sum_sq == i128::MAX {
             return None;
         }
-        let n = i128::from(self.n);
-        let d = self
-            .sum_sq
-            .wrapping_sub(n.wrapping_mul(m.wrapping_mul(m)))
-            .wrapping_sub(2i128.wrapping_mul(m).wrapping_mul(r)) as u128;
+        let d = self.deviations((m, r));
         let nu = u128::from(self.n);
         let (q, s) = match u64::try_from(d) {
             // The common case: 64-bit division is several times faster than 128-bit.
@@ -242,6 +248,51 @@ impl<T: Fixed> ExactMoments<T> {
         };
         let r = r as u128;
         Some(if s * nu < r * r { q.saturating_sub(1) } else { q })
+    }
+
+    /// `floor(std)` in raw units given `(m, r)` (`None` once `Q` has saturated): the root of
+    /// [`variance_raw_from`](Self::variance_raw_from), or on hosts with a hardware square
+    /// root first [`std_raw_float`], which skips the wide division.
+    #[inline]
+    fn std_raw_from(&self, (m, r): (i128, i128)) -> Option<u128> {
+        if cfg!(rrs_hard_sqrt) && self.sum_sq != i128::MAX {
+            let d = self.deviations((m, r));
+            if let Some(s) = std_raw_float(self.n, d, r as u64) {
+                return Some(u128::from(s));
+            }
+        }
+        self.variance_raw_from((m, r)).map(isqrt)
+    }
+}
+
+/// `floor(sqrt(V))` for the variance `V = (n D - r^2) / n^2` (raw units squared; `D` the sum of
+/// squared deviations about `m`, `S = n m + r`), from the `f64` root of `D / n` and an exact
+/// check, without dividing `D` by `n`: `s^2 <= V` exactly when `(s n)^2 + r^2 <= n D`. The
+/// estimate is within one of the result while `V < 2^104`; `None` when it is not, or when the
+/// check's products leave 128 bits (large counts or deviations): then the division path.
+#[inline]
+fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
+    let nd = d.checked_mul(u128::from(n))?;
+    let r2 = u128::from(r) * u128::from(r);
+    let within = |s: u64| -> Option<bool> {
+        let sn = u64::try_from(u128::from(s) * u128::from(n)).ok()?;
+        Some((u128::from(sn) * u128::from(sn)).checked_add(r2)? <= nd)
+    };
+    // D as f64 from its halves (without the 128-bit conversion routine).
+    let df = ((d >> 64) as u64) as f64 * 18_446_744_073_709_551_616.0 + (d as u64) as f64;
+    let estimate = libm::sqrt(df / n as f64) as u64;
+    if within(estimate)? {
+        let up = estimate.checked_add(1)?;
+        if !within(up)? {
+            Some(estimate)
+        } else if !within(up.checked_add(1)?)? {
+            Some(up)
+        } else {
+            None
+        }
+    } else {
+        let down = estimate.checked_sub(1)?;
+        if within(down)? { Some(down) } else { None }
     }
 }
 
@@ -346,7 +397,7 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
 
     #[inline]
     fn std(&self) -> T {
-        std_of(self.variance_raw())
+        self.mean_std().1
     }
 
     #[inline]
@@ -357,16 +408,16 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
         // One division of S by n serves both.
         let (m, r) = div_rem_euclid(self.sum, self.n);
         let mean = if 2 * r >= i128::from(self.n) { m + 1 } else { m };
-        (T::from_raw(mean), std_of(self.variance_raw_from((m, r))))
+        (T::from_raw(mean), std_of(self.std_raw_from((m, r))))
     }
 }
 
-/// The standard deviation from a raw variance (`MAX` once saturated).
+/// The standard deviation from its raw floor (`MAX` once saturated).
 #[cfg(feature = "fixed")]
 #[inline]
-fn std_of<T: Fixed>(variance_raw: Option<u128>) -> T {
-    match variance_raw {
-        Some(v) => T::from_raw(isqrt(v) as i128),
+fn std_of<T: Fixed>(std_raw: Option<u128>) -> T {
+    match std_raw {
+        Some(s) => T::from_raw(s as i128),
         None => T::MAX,
     }
 }
@@ -545,6 +596,50 @@ impl Moments<I16F16> for ExactMoments32 {
 #[cfg(all(test, feature = "fixed"))]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// `floor(sqrt(V))` by the division path: `floor(V)` from `D / n`, then the `u128` root.
+    fn std_by_division(n: u64, d: u128, r: u64) -> u64 {
+        let (q, s) = (d / u128::from(n), d % u128::from(n));
+        let v = if s * u128::from(n) < u128::from(r) * u128::from(r) { q - 1 } else { q };
+        v.isqrt() as u64
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        #[test]
+        fn std_raw_float_equals_the_division_path(
+            n in prop_oneof![1u64..4, 1u64..5000, 1u64..1 << 40, any::<u64>().prop_map(|n| n.max(1))],
+            r_frac in 0.0f64..1.0,
+            v in prop_oneof![any::<u64>().prop_map(u128::from), any::<u128>(), (any::<u64>(), 0u32..64).prop_map(|(x, s)| u128::from(x) << s)],
+            near in any::<bool>(),
+        ) {
+            let r = ((n as f64 * r_frac) as u64).min(n - 1);
+            // D from a variance (or from a perfect square, the root's edge) and the remainder's
+            // term, kept at V >= 0 as for real samples; skipped where n D overflows.
+            let v = if near { let s = v.isqrt(); s * s } else { v };
+            let Some(d) = v.checked_mul(u128::from(n)).and_then(|nd| nd.checked_add((u128::from(r) * u128::from(r)).div_ceil(u128::from(n)))) else {
+                return Ok(());
+            };
+            for d in [d, d.saturating_sub(1).max((u128::from(r) * u128::from(r)).div_ceil(u128::from(n))), d + 1] {
+                if let Some(s) = std_raw_float(n, d, r) {
+                    prop_assert_eq!(s, std_by_division(n, d, r), "n {} d {} r {}", n, d, r);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn std_raw_float_takes_the_common_case() {
+        // A window of rewards of magnitude ~4 in I32F32: the float path answers.
+        let (n, r) = (1000u64, 999u64);
+        let d = 5u128 << 64 | 12_345;
+        assert_eq!(
+            std_raw_float(n, d * u128::from(n), r),
+            Some(std_by_division(n, d * u128::from(n), r))
+        );
+    }
 
     #[test]
     fn count_saturates_instead_of_wrapping() {
