@@ -270,6 +270,7 @@ impl<T: Fixed> ExactMoments<T> {
 /// check, without dividing `D` by `n`: `s^2 <= V` exactly when `(s n)^2 + r^2 <= n D`. The
 /// estimate is within one of the result while `V < 2^104`; `None` when it is not, or when the
 /// check's products leave 128 bits (large counts or deviations): then the division path.
+#[cfg(feature = "fixed")]
 #[inline]
 fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
     let nd = d.checked_mul(u128::from(n))?;
@@ -475,9 +476,10 @@ impl ExactMoments32 {
         Some(self.variance_raw_from(crate::q16::div_euclid(self.sum, self.n)))
     }
 
-    /// [`variance_raw`](Self::variance_raw) given `(m, r) = div_euclid(S, n)`, `n > 0`.
+    /// `D = Q - n m^2 - 2 m r = sum((x - m)^2) < n 2^64`, exact in wrapping 128-bit additions,
+    /// given `(m, r) = div_euclid(S, n)`.
     #[inline]
-    fn variance_raw_from(&self, (m, r): (i64, u32)) -> u64 {
+    fn deviations(&self, (m, r): (i64, u32)) -> u128 {
         // |m| <= 2^31: m^2 <= 2^62, n m^2 < 2^94, |2 m r| < 2^64.
         let am = m.unsigned_abs() as u32;
         let m2 = u64::from(am) * u64::from(am);
@@ -485,7 +487,13 @@ impl ExactMoments32 {
             + u128::from(u64::from(self.n) * (m2 & 0xffff_ffff));
         let mr2 = u128::from(u64::from(am) * u64::from(r)) << 1;
         let d = self.sum_sq().wrapping_sub(n_m2);
-        let d = if m >= 0 { d.wrapping_sub(mr2) } else { d.wrapping_add(mr2) };
+        if m >= 0 { d.wrapping_sub(mr2) } else { d.wrapping_add(mr2) }
+    }
+
+    /// [`variance_raw`](Self::variance_raw) given `(m, r) = div_euclid(S, n)`, `n > 0`.
+    #[inline]
+    fn variance_raw_from(&self, (m, r): (i64, u32)) -> u64 {
+        let d = self.deviations((m, r));
         // D < n 2^64: two 32-bit digits of quotient from the top word down (on x86-64 one
         // native 128-by-64-bit division instead).
         let (q, s) = if cfg!(target_arch = "x86_64") {
@@ -584,7 +592,11 @@ impl Moments<I16F16> for ExactMoments32 {
         // One division of S by n serves both.
         let (m, r) = crate::q16::div_euclid(self.sum, self.n);
         let mean = if r >= self.n - r { m + 1 } else { m };
-        let std = crate::q16::isqrt(self.variance_raw_from((m, r)));
+        // On hosts with a hardware root without the wide division (see `std_raw_float`).
+        let fast = cfg!(rrs_hard_sqrt)
+            .then(|| std_raw_float(u64::from(self.n), self.deviations((m, r)), u64::from(r)))
+            .flatten();
+        let std = fast.unwrap_or_else(|| crate::q16::isqrt(self.variance_raw_from((m, r))));
         // |mean| <= 2^31 - 1 rounded up at most to 2^31 only if every x were 2^31: impossible.
         (
             I16F16::from_bits(mean.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32),
@@ -626,6 +638,38 @@ mod tests {
                 if let Some(s) = std_raw_float(n, d, r) {
                     prop_assert_eq!(s, std_by_division(n, d, r), "n {} d {} r {}", n, d, r);
                 }
+            }
+        }
+    }
+
+    fn samples() -> impl Strategy<Value = Vec<i64>> {
+        let raw = prop_oneof![
+            -(4i64 << 32)..4i64 << 32,
+            Just(i64::from(i32::MAX)),
+            Just(i64::from(i32::MIN)),
+            any::<i32>().prop_map(i64::from),
+            -3i64..3,
+        ];
+        proptest::collection::vec(raw, 1..300)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2_000))]
+
+        /// Both accumulators' standard deviation (float root where the host has one) equals
+        /// the root of their exact variance.
+        #[test]
+        fn std_equals_the_root_of_the_variance(raw in samples()) {
+            use fixed::types::I32F32;
+            let mut wide = ExactMoments::<I32F32>::EMPTY;
+            let mut narrow = ExactMoments32::EMPTY;
+            for &x in &raw {
+                wide.push(I32F32::from_bits(x));
+                narrow.push(I16F16::from_bits(x.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32));
+                let want = wide.variance_raw().map_or(u128::MAX, |v| v.isqrt());
+                prop_assert_eq!(u128::from(wide.std().to_bits() as u64), want.min(i64::MAX as u128));
+                let want = narrow.variance_raw().unwrap().isqrt();
+                prop_assert_eq!(narrow.mean_std().1.to_bits() as u64, want.min(i32::MAX as u64));
             }
         }
     }
