@@ -268,11 +268,14 @@ impl<T: Fixed> ExactMoments<T> {
 /// `floor(sqrt(V))` for the variance `V = (n D - r^2) / n^2` (raw units squared; `D` the sum of
 /// squared deviations about `m`, `S = n m + r`), from the `f64` root of `D / n` and an exact
 /// check, without dividing `D` by `n`: `s^2 <= V` exactly when `(s n)^2 + r^2 <= n D`. The
-/// estimate is within one of the result while `V < 2^104`; `None` when it is not, or when the
+/// estimate (`sqrt(D * (1 / n))`, a few roundings of `2^-53`) is within one of the result while
+/// `V < 2^104`; `None` when it is not, or when the
 /// check's products leave 128 bits (large counts or deviations): then the division path.
 #[cfg(feature = "fixed")]
 #[inline]
 fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
+    // 1 / n first: it does not wait for D, so D's chain has a product where it had a quotient.
+    let inv_n = 1.0 / n as f64;
     let nd = d.checked_mul(u128::from(n))?;
     let r2 = u128::from(r) * u128::from(r);
     let within = |s: u64| -> Option<bool> {
@@ -281,7 +284,7 @@ fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
     };
     // D as f64 from its halves (without the 128-bit conversion routine).
     let df = ((d >> 64) as u64) as f64 * 18_446_744_073_709_551_616.0 + (d as u64) as f64;
-    let estimate = libm::sqrt(df / n as f64) as u64;
+    let estimate = libm::sqrt(df * inv_n) as u64;
     if within(estimate)? {
         let up = estimate.checked_add(1)?;
         if !within(up)? {
