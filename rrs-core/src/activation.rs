@@ -11,9 +11,10 @@
 //!   degree-6 polynomial `p(f) ~ 2^-f` with `p(0) = 1`, `p(1) = 1/2` exactly, so `e` is continuous
 //!   across the seams); `ln(1 + e) = e * q(e)` with a degree-6 polynomial `q` (`q(0) = 1`); then
 //!   `g = (u + ln(1+e)) / (1 + e)` for `u >= 0` and `g = e ln(1+e) / (1 + e)` for `u < 0`.
-//!   `I16F16` computes in 32-bit integers (`Q2.30` mantissas, a separate power of two for `e`,
-//!   32 x 32 -> 64-bit products: see `q16.rs`) and rounds once at the end; `I32F32` and floats
-//!   compute in their own type.
+//!   The fixed-point types compute in 32-bit integers (`Q2.30` mantissas, a separate power of
+//!   two for `e`, 32 x 32 -> 64-bit products, polynomials by Estrin's scheme: see `q16.rs`) and
+//!   assemble the result in `Q32.32`, which `I16F16` rounds once; floats compute in their own
+//!   type (Horner's rule, which vectorizes best in batches).
 //!
 //! Both are clamped below at [`Real::TINY`] (smallest positive normal float, or one LSB), so
 //! `f_alpha` is strictly positive in floats and never below one LSB in fixed point. The measured

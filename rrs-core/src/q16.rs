@@ -8,7 +8,8 @@
 //!   count, the exact variance from a 96-bit sum of squares, and a bit-by-bit integer root.
 //! * The activation: `e^-|u|` as a `Q2.30` mantissa and a power of two (so that its relative
 //!   precision does not degrade far out), `ln(1 + e)` and `1 / (1 + e)` in `Q2.30`, products
-//!   of 32 x 32 -> 64 bits; the result is assembled in `Q32.32` and rounded once.
+//!   of 32 x 32 -> 64 bits; the result is assembled in `Q32.32` and rounded once. `I32F32`'s
+//!   activation uses the same pieces and keeps the `Q32.32` result.
 //!
 //! Every function here is tested against the wide or generic operation it replaces (below and
 //! in `tests/activation.rs`).
@@ -480,6 +481,36 @@ mod tests {
             let u = I16F16::from_bits(small);
             let (old, new) = (crate::activation::sigmoid_rational_generic(u), I16F16::from_bits(sigmoid(small)));
             prop_assert!((old.to_bits() - new.to_bits()).abs() <= 1, "sigmoid({u}): {new} vs {old}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(5_000))]
+
+        /// `I32F32` from the `Q2.30` pieces against the f64 reference, for alphas from 2^-6 to
+        /// 8: never worse than the former evaluation (generic, 64 x 64 -> 128-bit products) by
+        /// more than 6 units of `2^-30 (1 + 1 / alpha)` plus the reference's own rounding
+        /// (measured: 3.6 at most over three seeds; far below the fit's error, 3.8e-7); the
+        /// sigmoid within 2^-28.
+        #[test]
+        fn i32f32_close_to_its_former_evaluation(x: i64, small in -(64i64 << 32)..64 << 32, alpha in 1i64 << 26..8 << 32) {
+            use crate::activation::{Activation, f_alpha_inv_generic, inverse};
+            use fixed::types::I32F32;
+            let a = I32F32::from_bits(alpha);
+            for x in [x, small, small >> 8, small >> 24, i64::MAX, i64::MIN, 0, 1, -1] {
+                let x = I32F32::from_bits(x);
+                let old = f_alpha_inv_generic(x, a, inverse(a), Activation::Rational);
+                let new = crate::activation::f_alpha(x, a, Activation::Rational);
+                let want = reference_f(x.to_num(), a.to_num()).clamp(2f64.powi(-32), I32F32::MAX.to_num());
+                let err = |y: I32F32| (y.to_num::<f64>() - want).abs();
+                // Roundings of the pieces: units of 2^-30, scaled by 1 / alpha in the result.
+                let unit = 2f64.powi(-30) * (1.0 + 1.0 / a.to_num::<f64>());
+                let slack = 6.0 * unit + want.abs() * 2f64.powi(-50);
+                prop_assert!(err(new) <= err(old) + slack, "f_{a}({x}) = {want}: {new} vs {old}");
+            }
+            let u = I32F32::from_bits(small);
+            let (old, new) = (crate::activation::sigmoid_rational_generic(u), crate::activation::sigmoid_rational(u));
+            prop_assert!((old.to_bits() - new.to_bits()).abs() <= 1 << 4, "sigmoid({u}): {new} vs {old}");
         }
     }
 
