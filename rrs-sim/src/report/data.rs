@@ -266,6 +266,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn output_only_flags_are_flags_of_train() {
+        use clap::Args;
+        let train = crate::train::TrainArgs::augment_args(clap::Command::new("train"));
+        let longs: Vec<&str> = train.get_arguments().filter_map(|a| a.get_long()).collect();
+        for flag in OUTPUT_ONLY_FLAGS {
+            assert!(longs.contains(&flag), "--{flag} is not a flag of train: {longs:?}");
+        }
+        // The table's axes are flags of train too.
+        for flag in ["task", "algo", "shaping", "seed"] {
+            assert!(longs.contains(&flag), "--{flag}");
+        }
+    }
+
+    #[test]
     fn metrics_are_read_by_column_name() {
         let rows = parse_metrics(
             "wall_s,step,eval_mean,alpha,reward_std,eval_std\n2.5,2000,12.5,,0.4,1\n1.0,1000,3,0.9,0.5,2\n",
