@@ -7,6 +7,8 @@ pub mod alpha;
 #[cfg(feature = "defmt")]
 mod defmt;
 mod error;
+#[cfg(feature = "fixed")]
+mod knuth;
 pub mod normalize;
 pub mod num;
 #[cfg(feature = "fixed")]

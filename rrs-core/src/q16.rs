@@ -58,37 +58,12 @@ pub(crate) fn div_digit_serial(hi: u32, lo: u32, d: u32) -> (u32, u32) {
     (n, r)
 }
 
-/// [`div_digit`] by Knuth's algorithm D with 16-bit digits and 32-bit divisions (Hacker's
-/// Delight, 2nd ed., `divlu`), for cores with a 32-bit divide instruction (tested on every
-/// host).
+/// [`div_digit`] by Knuth's algorithm D with 16-bit digits and 32-bit divisions
+/// ([`knuth::div_2by1`](crate::knuth::div_2by1)), for cores with a 32-bit divide instruction
+/// (tested on every host).
 #[inline]
 pub(crate) fn div_digit_hw(u1: u32, u0: u32, v: u32) -> (u32, u32) {
-    const B: u32 = 1 << 16;
-    let v = v.max(1);
-    let s = v.leading_zeros();
-    let v = v << s;
-    let (vn1, vn0) = (v >> 16, v & (B - 1));
-    let un32 = if s == 0 { u1 } else { (u1 << s) | (u0 >> (32 - s)) };
-    let un10 = u0 << s;
-    let (un1, un0) = (un10 >> 16, un10 & (B - 1));
-    let digit = |un: u32, low: u32| -> u32 {
-        let mut q = un / vn1;
-        let mut rhat = un - q * vn1;
-        // At most two corrections; `q < B` is checked first, so `q * vn0` cannot overflow.
-        while q >= B || q * vn0 > (rhat << 16) + low {
-            q -= 1;
-            rhat += vn1;
-            if rhat >= B {
-                break;
-            }
-        }
-        q
-    };
-    let q1 = digit(un32, un1);
-    let un21 = (un32 << 16).wrapping_add(un1).wrapping_sub(q1.wrapping_mul(v));
-    let q0 = digit(un21, un0);
-    let r = (un21 << 16).wrapping_add(un0).wrapping_sub(q0.wrapping_mul(v)) >> s;
-    ((q1 << 16) | q0, r)
+    crate::knuth::div_2by1(u1, u0, v.max(1))
 }
 
 /// `(n / d, n % d)` for `d > 0`: two 32-bit digits on 32-bit cores, one native division on

@@ -27,41 +27,8 @@ pub(crate) fn div_rem_knuth(num: u128, den: u64) -> (u128, u64) {
     let hi = (num >> 64) as u64;
     let lo = num as u64;
     let (q_hi, r) = (hi / den, hi % den);
-    let (q_lo, r) = div_2by1(r, lo, den);
+    let (q_lo, r) = crate::knuth::div_2by1(r, lo, den);
     ((u128::from(q_hi) << 64) | u128::from(q_lo), r)
-}
-
-/// `(u1 * 2^64 + u0) / v` and the remainder, for `u1 < v` (so the quotient fits in 64 bits):
-/// Knuth's algorithm D with 32-bit digits (Hacker's Delight, 2nd ed., `divlu`).
-#[inline]
-fn div_2by1(u1: u64, u0: u64, v: u64) -> (u64, u64) {
-    const B: u64 = 1 << 32;
-    debug_assert!(u1 < v);
-    let s = v.leading_zeros();
-    let v = v << s;
-    let (vn1, vn0) = (v >> 32, v & (B - 1));
-    let un32 = if s == 0 { u1 } else { (u1 << s) | (u0 >> (64 - s)) };
-    let un10 = u0 << s;
-    let (un1, un0) = (un10 >> 32, un10 & (B - 1));
-
-    let digit = |un: u64, low: u64| -> u64 {
-        let mut q = un / vn1;
-        let mut rhat = un - q * vn1;
-        // At most two corrections; `q < B` is checked first, so `q * vn0` cannot overflow.
-        while q >= B || q * vn0 > (rhat << 32) + low {
-            q -= 1;
-            rhat += vn1;
-            if rhat >= B {
-                break;
-            }
-        }
-        q
-    };
-    let q1 = digit(un32, un1);
-    let un21 = (un32 << 32).wrapping_add(un1).wrapping_sub(q1.wrapping_mul(v));
-    let q0 = digit(un21, un0);
-    let r = (un21 << 32).wrapping_add(un0).wrapping_sub(q0.wrapping_mul(v)) >> s;
-    ((q1 << 32) | q0, r)
 }
 
 /// `a.div_euclid(b)` and `a.rem_euclid(b)` for `b > 0`.
