@@ -494,10 +494,9 @@ mod fixed_impls {
                     x: Self,
                     alpha: Self,
                     inv_alpha: $work,
-                    activation: crate::activation::Activation,
-                ) -> Self {
                     // Every evaluation is the rational one in fixed point.
-                    let _ = activation;
+                    _activation: crate::activation::Activation,
+                ) -> Self {
                     if alpha <= $t::ZERO {
                         // Outside the domain (alpha > 0): the smallest value, as before.
                         return $t::DELTA;

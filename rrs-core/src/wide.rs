@@ -87,10 +87,8 @@ pub(crate) fn isqrt(v: u128) -> u128 {
 #[inline]
 pub(crate) fn isqrt_float(v: u128) -> u128 {
     let hi = (v >> 64) as u64;
-    // v as f64 from its halves (without the 128-bit conversion routine).
-    let vf = hi as f64 * 18_446_744_073_709_551_616.0 + (v as u64) as f64;
     // sqrt(v) >= 2^32; the estimate is clamped into [2^32, 2^64 - 1] so the divisor fits.
-    let x = (libm::sqrt(vf) as u64).max(1 << 32);
+    let x = (libm::sqrt(to_f64(v)) as u64).max(1 << 32);
     let mut r = if hi < 1 << 40 {
         u128::from(x)
     } else {
@@ -104,6 +102,13 @@ pub(crate) fn isqrt_float(v: u128) -> u128 {
         r += 1;
     }
     r
+}
+
+/// `v` as `f64` (rounded) from its two halves, without the compiler's 128-bit conversion
+/// routine.
+#[inline]
+pub(crate) fn to_f64(v: u128) -> f64 {
+    ((v >> 64) as u64) as f64 * 18_446_744_073_709_551_616.0 + (v as u64) as f64
 }
 
 /// [`isqrt`] for `v >= 2^64` by Newton's iteration alone (cores without a float root).

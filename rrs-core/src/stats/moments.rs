@@ -269,8 +269,8 @@ impl<T: Fixed> ExactMoments<T> {
 /// squared deviations about `m`, `S = n m + r`), from the `f64` root of `D / n` and an exact
 /// check, without dividing `D` by `n`: `s^2 <= V` exactly when `(s n)^2 + r^2 <= n D`. The
 /// estimate (`sqrt(D * (1 / n))`, a few roundings of `2^-53`) is within one of the result while
-/// `V < 2^104`; `None` when it is not, or when the
-/// check's products leave 128 bits (large counts or deviations): then the division path.
+/// `V < 2^104`; `None` when it is not, or when the check's products leave 128 bits (large
+/// counts or deviations): then the division path.
 #[cfg(feature = "fixed")]
 #[inline]
 fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
@@ -282,9 +282,7 @@ fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
         let sn = u64::try_from(u128::from(s) * u128::from(n)).ok()?;
         Some((u128::from(sn) * u128::from(sn)).checked_add(r2)? <= nd)
     };
-    // D as f64 from its halves (without the 128-bit conversion routine).
-    let df = ((d >> 64) as u64) as f64 * 18_446_744_073_709_551_616.0 + (d as u64) as f64;
-    let estimate = libm::sqrt(df * inv_n) as u64;
+    let estimate = libm::sqrt(crate::wide::to_f64(d) * inv_n) as u64;
     if within(estimate)? {
         let up = estimate.checked_add(1)?;
         if !within(up)? {
@@ -510,6 +508,17 @@ impl ExactMoments32 {
         let (sn, r2) = (u64::from(s) * u64::from(self.n), u64::from(r) * u64::from(r));
         if sn < r2 { q.saturating_sub(1) } else { q }
     }
+
+    /// `floor(std)` in raw units given `(m, r)`: on hosts with a hardware square root
+    /// [`std_raw_float`] (always in its range here: `n < 2^32`, `D < n 2^64`) unless its
+    /// estimate is off, otherwise the root of [`variance_raw_from`](Self::variance_raw_from).
+    #[inline]
+    fn std_raw_from(&self, (m, r): (i64, u32)) -> u64 {
+        let fast = cfg!(rrs_hard_sqrt)
+            .then(|| std_raw_float(u64::from(self.n), self.deviations((m, r)), u64::from(r)))
+            .flatten();
+        fast.unwrap_or_else(|| crate::q16::isqrt(self.variance_raw_from((m, r))))
+    }
 }
 
 #[cfg(feature = "fixed")]
@@ -583,8 +592,7 @@ impl Moments<I16F16> for ExactMoments32 {
 
     #[inline]
     fn std(&self) -> I16F16 {
-        let v = self.variance_raw().unwrap_or(0);
-        I16F16::from_bits(crate::q16::isqrt(v).min(i32::MAX as u64) as i32)
+        self.mean_std().1
     }
 
     #[inline]
@@ -595,11 +603,7 @@ impl Moments<I16F16> for ExactMoments32 {
         // One division of S by n serves both.
         let (m, r) = crate::q16::div_euclid(self.sum, self.n);
         let mean = if r >= self.n - r { m + 1 } else { m };
-        // On hosts with a hardware root without the wide division (see `std_raw_float`).
-        let fast = cfg!(rrs_hard_sqrt)
-            .then(|| std_raw_float(u64::from(self.n), self.deviations((m, r)), u64::from(r)))
-            .flatten();
-        let std = fast.unwrap_or_else(|| crate::q16::isqrt(self.variance_raw_from((m, r))));
+        let std = self.std_raw_from((m, r));
         // |mean| <= 2^31 - 1 rounded up at most to 2^31 only if every x were 2^31: impossible.
         (
             I16F16::from_bits(mean.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32),
