@@ -112,6 +112,8 @@ pub(crate) const ATANH_POS: [f64; 8] = [
 ];
 
 /// Evaluates a polynomial at `x` in `[0, 1]` (Horner); partial sums stay within `[-2, 2]`.
+/// (Estrin's scheme, shorter in latency, moved `f32`'s `u >= 0` branch to 3 ulp back at
+/// adjacent inputs near `u = 0.3`, over the documented 2: this one stays sequential.)
 #[inline]
 fn horner<W: Real>(coefficients: &[W; 7], x: W) -> W {
     let mut y = coefficients[6];
@@ -153,18 +155,23 @@ fn g_work<W: Real>(u: W) -> W {
     }
 }
 
-/// A polynomial with non-negative coefficients (an `f64` table) at `x >= 0`, by Horner's rule:
-/// each step is a product and a sum of non-negative values, so the rounded result is
-/// non-decreasing in `x` (IEEE rounding is monotone in each operand).
+/// A polynomial with non-negative coefficients (an `f64` table) at `x >= 0`, by Estrin's scheme
+/// (`x^2`, `x^4` and pairs `c_i + c_{i+1} x`, three levels deep instead of seven): every
+/// intermediate is a product or a sum of non-negative values that are each non-decreasing in
+/// `x`, so the rounded result is non-decreasing in `x` (IEEE rounding is monotone in each
+/// operand), as with Horner's rule.
 #[inline]
 fn horner_pos<W: Real>(c: &[f64; 8], x: W) -> W {
-    let mut y = W::from_f64(c[7]);
-    let mut i = 7;
-    while i > 0 {
-        i -= 1;
-        y = y.mul_bounded(x).sat_add(W::from_f64(c[i]));
-    }
-    y
+    let k = |i: usize| W::from_f64(c[i]);
+    let x2 = x.mul_bounded(x);
+    let x4 = x2.mul_bounded(x2);
+    let a0 = k(1).mul_bounded(x).sat_add(k(0));
+    let a1 = k(3).mul_bounded(x).sat_add(k(2));
+    let a2 = k(5).mul_bounded(x).sat_add(k(4));
+    let a3 = k(7).mul_bounded(x).sat_add(k(6));
+    let b0 = a1.mul_bounded(x2).sat_add(a0);
+    let b1 = a3.mul_bounded(x2).sat_add(a2);
+    b1.mul_bounded(x4).sat_add(b0)
 }
 
 /// For `|u| = a`: `(p, k)` with `e^-a = p 2^-k`, `p = P(1 - frac(a log2 e))` in `[1/2, 1]`
@@ -207,26 +214,45 @@ fn softplus_float<W: Real>(big_t: W, k: u32) -> W {
 /// softplus(u)`, monotone exactly; `f32` `u - (u e - ln(1 + e)) / (1 + e)` with the monotone
 /// `e`, which keeps `u` exact (the monotone form would round `softplus ~ u` through `(j + a)
 /// ln 2`: f32 max abs error 2.5e-6 instead of 9.5e-7) and steps back by at most 2 ulp at
-/// adjacent inputs (measured 2, near u = 0.3; tested). Both branches are computed and one is
-/// selected (the range reduction is shared), so that batch loops vectorize.
+/// adjacent inputs (measured 2, near u = 0.3; tested). The range reduction is shared; the two
+/// branches are a branch in scalar code (each step computes one of them, and `f32`'s `u >= 0`
+/// branch needs neither of the sigmoid's two divisions) and selects in the batch loops, which
+/// the compiler if-converts and vectorizes (the branches are pure arithmetic).
 #[inline]
 pub(crate) fn g_float<W: Real>(u: W) -> W {
     let (p, k) = exp_neg_float(u.abs());
-    let big_t = sigmoid_neg_float(p, k);
-    let t = big_t.mul_exp2_neg(k);
-    let pos = if W::from_f64(1.0 + 1.0 / (1u64 << 40) as f64) > W::ONE {
-        W::ONE.sat_sub(t).sat_mul(softplus_float(big_t, k))
-    } else {
-        g_float_pos_exact_u(u, p.mul_exp2_neg(k))
-    };
+    if u < W::ZERO { g_float_neg(p, k) } else { g_float_pos(u, p, k) }
+}
+
+/// Whether `W` has at least 40 bits of precision (`f64`): a constant-folded test.
+#[inline(always)]
+fn is_wide<W: Real>() -> bool {
+    W::from_f64(1.0 + 1.0 / (1u64 << 40) as f64) > W::ONE
+}
+
+/// [`g_float`] for `u < 0`, from `e^-|u| = p 2^-k`: `t (t Q(t))`, `t = sigmoid(u)`, capped at
+/// the other branch's `g(0)`.
+#[inline(always)]
+fn g_float_neg<W: Real>(p: W, k: u32) -> W {
+    let t = sigmoid_neg_float(p, k).mul_exp2_neg(k);
     // Constant-folded: the u >= 0 branch at u = 0 (p = 1, k = 0, T = 1/2).
-    let g0 = if W::from_f64(1.0 + 1.0 / (1u64 << 40) as f64) > W::ONE {
+    let g0 = if is_wide::<W>() {
         W::HALF.mul_bounded(softplus_float(W::HALF, 0))
     } else {
         g_float_pos_exact_u(W::ZERO, W::ONE)
     };
-    let neg = t.mul_bounded(t.mul_bounded(horner_pos(&LOG1M_POS, t))).min(g0);
-    if u < W::ZERO { neg } else { pos }
+    t.mul_bounded(t.mul_bounded(horner_pos(&LOG1M_POS, t))).min(g0)
+}
+
+/// [`g_float`] for `u >= 0`, from `e^-u = p 2^-k`.
+#[inline(always)]
+fn g_float_pos<W: Real>(u: W, p: W, k: u32) -> W {
+    if is_wide::<W>() {
+        let big_t = sigmoid_neg_float(p, k);
+        W::ONE.sat_sub(big_t.mul_exp2_neg(k)).sat_mul(softplus_float(big_t, k))
+    } else {
+        g_float_pos_exact_u(u, p.mul_exp2_neg(k))
+    }
 }
 
 /// `g(u) = u - (u e - ln(1 + e)) / (1 + e)` for `u >= 0` and `e = e^-u`, `u` exact (the former
