@@ -254,8 +254,10 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     }
 
     /// `observe`, returning the statistics it computed (computed once per step: in fixed point
-    /// they cost divisions).
-    #[inline]
+    /// they cost divisions). Always inlined: returned through memory, the summary's fields
+    /// (written by scalar stores, read back by wider loads) missed store forwarding, which
+    /// cost a windowed `f32` step about a third of its time.
+    #[inline(always)]
     fn observe_summary(&mut self, r: T) -> Result<Summary<T>, Error> {
         self.state.stats.push(r)?;
         let stats = self.state.stats.summary().ok_or(Error::Empty)?;
@@ -274,7 +276,7 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
         self.shape_summary(&stats, r)
     }
 
-    #[inline]
+    #[inline(always)]
     fn shape_summary(&self, stats: &Summary<T>, r: T) -> Result<T, Error> {
         if !r.is_finite() {
             return Err(Error::NonFinite);
