@@ -4,6 +4,7 @@
 
 pub mod activation;
 pub mod alpha;
+mod coefficients;
 #[cfg(feature = "defmt")]
 mod defmt;
 mod error;

@@ -14,7 +14,7 @@
 //! Every function here is tested against the wide or generic operation it replaces (below and
 //! in `tests/activation.rs`).
 
-use crate::activation::{ATANH_POS, EXP2_POS, LOG1M_POS};
+use crate::coefficients::{ATANH_POS, EXP2_POS, LOG1M_POS};
 
 /// `(hi * 2^32 + lo) / d` and the remainder, for `hi < d` (so that the quotient fits in 32
 /// bits; `d > 0` follows). Cores without a divide instruction (Cortex-M0, cfg `rrs_soft_div`
@@ -543,7 +543,7 @@ mod tests {
                 }
             }
             let u = I16F16::from_bits(small);
-            let (old, new) = (crate::activation::sigmoid_rational_generic(u), I16F16::from_bits(sigmoid(small)));
+            let (old, new) = (crate::activation::generic::sigmoid_rational_generic(u), I16F16::from_bits(sigmoid(small)));
             prop_assert!((old.to_bits() - new.to_bits()).abs() <= 1, "sigmoid({u}): {new} vs {old}");
         }
     }
@@ -576,7 +576,7 @@ mod tests {
                 prop_assert!(err(new) <= err(old) + bound, "f_{a}({x}) = {want}: {new} vs {old}");
             }
             let u = I32F32::from_bits(small);
-            let (old, new) = (crate::activation::sigmoid_rational_generic(u), crate::activation::sigmoid_rational(u));
+            let (old, new) = (crate::activation::generic::sigmoid_rational_generic(u), crate::activation::sigmoid_rational(u));
             prop_assert!((old.to_bits() - new.to_bits()).abs() <= 1 << 4, "sigmoid({u}): {new} vs {old}");
         }
     }

@@ -44,6 +44,26 @@ pub(crate) fn div_rem_euclid(a: i128, b: u64) -> (i128, u64) {
     }
 }
 
+/// `(a.div_euclid(n), a.rem_euclid(n))`, in 64-bit arithmetic whenever `a` fits.
+#[inline]
+pub(crate) fn sdiv_rem_euclid(a: i128, n: u64) -> (i128, i128) {
+    match (i64::try_from(a), i64::try_from(n)) {
+        (Ok(a), Ok(n)) => (i128::from(a.div_euclid(n)), i128::from(a.rem_euclid(n))),
+        // 128 by 64 bits, without the compiler's u128 division (large on 32-bit cores).
+        _ => {
+            let (q, r) = div_rem_euclid(a, n);
+            (q, i128::from(r))
+        }
+    }
+}
+
+/// `a / n` rounded to nearest, ties up (`n > 0`).
+#[inline]
+pub(crate) fn sdiv_round(a: i128, n: u64) -> i128 {
+    let (q, r) = sdiv_rem_euclid(a, n);
+    if 2 * r >= i128::from(n) { q + 1 } else { q }
+}
+
 /// `(a * 2^frac) / b` truncated towards zero and saturated to `i64`, with
 /// [`Real::sat_div`](crate::Real::sat_div)'s convention for `b = 0`: the fixed-point division
 /// of raw values with `frac` fractional bits (`frac < 64`), equal to the `fixed` crate's

@@ -83,7 +83,7 @@ impl<T: Fixed> ExactMoments<T> {
         if self.n == 0 {
             return 0;
         }
-        self.variance_raw_from(div_rem_euclid(self.sum, self.n))
+        self.variance_raw_from(crate::wide::sdiv_rem_euclid(self.sum, self.n))
     }
 
     /// `D` in 128-bit wrapping arithmetic, exact while `Q < 2^128` (then `D <= Q` fits).
@@ -107,7 +107,7 @@ impl<T: Fixed> ExactMoments<T> {
         if m >= 0 { d.wrapping_sub(mr2) } else { d.wrapping_add(mr2) }
     }
 
-    /// [`variance_raw`](Self::variance_raw) given `(m, r) = div_rem_euclid(S, n)`, `n > 0`.
+    /// [`variance_raw`](Self::variance_raw) given `(m, r) = sdiv_rem_euclid(S, n)`, `n > 0`.
     fn variance_raw_from(&self, (m, r): (i128, i128)) -> u128 {
         let (q, s) = if self.sum_sq_hi == 0 {
             let d = self.deviations((m, r));
@@ -171,26 +171,6 @@ pub(super) fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
     }
 }
 
-/// `(a.div_euclid(n), a.rem_euclid(n))`, in 64-bit arithmetic whenever `a` fits.
-#[inline]
-pub(crate) fn div_rem_euclid(a: i128, n: u64) -> (i128, i128) {
-    match (i64::try_from(a), i64::try_from(n)) {
-        (Ok(a), Ok(n)) => (i128::from(a.div_euclid(n)), i128::from(a.rem_euclid(n))),
-        // 128 by 64 bits, without the compiler's u128 division (large on 32-bit cores).
-        _ => {
-            let (q, r) = crate::wide::div_rem_euclid(a, n);
-            (q, i128::from(r))
-        }
-    }
-}
-
-/// `a / n` rounded to nearest, ties up (`n > 0`).
-#[inline]
-pub(crate) fn div_round(a: i128, n: u64) -> i128 {
-    let (q, r) = div_rem_euclid(a, n);
-    if 2 * r >= i128::from(n) { q + 1 } else { q }
-}
-
 /// Integer square root, in 64-bit arithmetic whenever `v` fits.
 #[inline]
 fn isqrt(v: u128) -> u128 {
@@ -247,7 +227,7 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
         if self.n == 0 {
             return T::ZERO;
         }
-        T::from_raw(div_round(self.sum, self.n))
+        T::from_raw(crate::wide::sdiv_round(self.sum, self.n))
     }
 
     #[inline]
@@ -267,7 +247,7 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
             return (T::ZERO, T::ZERO);
         }
         // One division of S by n serves both.
-        let (m, r) = div_rem_euclid(self.sum, self.n);
+        let (m, r) = crate::wide::sdiv_rem_euclid(self.sum, self.n);
         let mean = if 2 * r >= i128::from(self.n) { m + 1 } else { m };
         (T::from_raw(mean), T::from_raw(self.std_raw_from((m, r)) as i128))
     }

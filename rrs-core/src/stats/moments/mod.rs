@@ -22,8 +22,6 @@ mod float;
 #[cfg(feature = "fixed")]
 pub use exact::ExactMoments;
 #[cfg(feature = "fixed")]
-pub(crate) use exact::div_round;
-#[cfg(feature = "fixed")]
 pub use exact32::ExactMoments32;
 pub use float::{Suffix, Welford};
 

@@ -1,115 +1,10 @@
-//! The RRS activation (paper Eq. 2): `f_alpha(x) = g(alpha x) / alpha` with
-//! `g(u) = sigmoid(u) * softplus(u)`.
-//!
-//! Two evaluations of `g`:
-//!
-//! * [`Activation::Exact`] (floats): the stable closed form, `softplus(u) = max(u, 0) +
-//!   ln(1 + e^-|u|)` and the sigmoid from the same `e^-|u|`, through libm (or std's math with the
-//!   `std` feature). Never overflows: the naive form does in `f32` once `u > ~88`.
-//! * [`Activation::Rational`] (every type; the only one in fixed point): no `exp` or `log` call.
-//!   `e = e^-|u| = 2^-k P(1 - f)` by range reduction (`k = floor(|u| log2 e)`, `f` the
-//!   fraction, `P(w) ~ 2^(w-1)` of degree 7 with positive coefficients, `P(0) = 1/2` and
-//!   `P(1) = 1` exactly, so `e` is non-increasing across the seams), `t = sigmoid(-|u|) =
-//!   e / (1 + e)`, and `g = sigma (-ln(1 - sigma))`, `sigma = sigmoid(u)`, as a function of `t`:
-//!   `g = t (t Q(t))` for `u < 0` (`Q(t) ~ -ln(1 - t) / t`) and `g = (1 - t) (-ln t)` for
-//!   `u >= 0` (`-ln t = j ln 2 + 2 atanh z`, `2 atanh z = 2 z R(z^2)`). Every polynomial has
-//!   non-negative coefficients and every step is monotone in `|u|` in one direction per branch,
-//!   so the rounded result is non-decreasing at adjacent inputs exactly (fixed point, `f64`);
-//!   `f32` keeps `u` exact for `u >= 0` with `u - (u e - ln(1 + e)) / (1 + e)` (at most 2 ulp
-//!   back, tested). The fixed-point types compute in 32-bit integers (`Q2.30` mantissas with a
-//!   separate power of two, 32 x 32 -> 64-bit products, Estrin's scheme, mantissa products
-//!   rounded up so the seams stay ordered: see `q16.rs`) and assemble the result in `Q32.32`,
-//!   which `I16F16` rounds once; floats compute in their own type (Horner's rule).
-//!
-//! Both are clamped below at [`Real::TINY`] (smallest positive normal float, or one LSB), so
-//! `f_alpha` is strictly positive in floats and never below one LSB in fixed point. The measured
-//! accuracy of the rational form is in the crate README; the coefficients come from
-//! `rrs-core/tools/fit_activation.py`. `f_alpha` never returns NaN or infinity for finite `x`
-//! and a valid alpha (finite, `> 0`; others give [`Real::TINY`]).
+//! The activation written once over [`Real`]'s own arithmetic: the float types' kernels (the
+//! monotone exp/log-free form and its pieces), and the former generic evaluation that the
+//! fixed-point kernel tests compare against. The fixed-point kernels are in `q16.rs`.
 
+use crate::activation::kind::Activation;
+use crate::coefficients::{ATANH_POS, EXP2_POS, LOG1M_POS};
 use crate::num::Real;
-
-/// How the activation is evaluated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Activation {
-    /// Closed form through libm: floats only.
-    Exact,
-    /// Exp/log-free polynomial evaluation: every type, the only one in fixed point.
-    Rational,
-}
-
-impl Activation {
-    /// `Exact` where the type has it (floats), `Rational` otherwise (fixed point).
-    pub const fn default_for<T: Real>() -> Self {
-        if T::HAS_EXACT { Self::Exact } else { Self::Rational }
-    }
-}
-
-/// Coefficients of `p(f) ~ 2^-f` on `[0, 1]`, lowest degree first; `max |p - 2^-f| = 1.7e-9`.
-pub(crate) const EXP2_NEG: [f64; 7] = [
-    1.0,
-    -0.6931470790618464,
-    0.24022456113746335,
-    -0.0554915743611424,
-    0.009580680108366152,
-    -0.001275992095104804,
-    0.00010940427226407206,
-];
-
-/// Coefficients of `q(e) ~ ln(1 + e) / e` on `[0, 1]`, lowest degree first;
-/// `max |e q(e) - ln(1 + e)| = 4.1e-7`.
-pub(crate) const LOG1P_RATIO: [f64; 7] = [
-    1.0,
-    -0.49975476031458377,
-    0.32977864319108485,
-    -0.22991749640407513,
-    0.14015040267437118,
-    -0.05888928443207734,
-    0.011779950752595858,
-];
-
-/// Coefficients of `P(w) ~ 2^(w - 1)` on `[0, 1]` (so `2^-f = P(1 - f)`), lowest degree first,
-/// all positive: `P(0) = 1/2` and `P(1) = 1` (exactly, after rounding to `Q2.30`);
-/// `max |P - 2^(w-1)| = 3.3e-11`. Positive coefficients make a floor-rounded evaluation
-/// non-decreasing in `w`, and the exact ends make `e^-|u|` non-increasing across the seams.
-pub(crate) const EXP2_POS: [f64; 8] = [
-    0.5,
-    0.34657359294371465,
-    0.12011318681641499,
-    0.027752617781904576,
-    0.004806813278834525,
-    0.000671461711299684,
-    7.149602464833621e-05,
-    1.0831443180620015e-05,
-];
-
-/// Coefficients of `Q(t) ~ -ln(1 - t) / t` on `[0, 1/2]`, lowest degree first, all non-negative
-/// (`Q(0) = 1`); `max |t Q(t) + ln(1 - t)| = 2.1e-7`. `softplus(u) = -ln(1 - t)` with
-/// `t = sigmoid(u)`, for `u < 0`.
-pub(crate) const LOG1M_POS: [f64; 8] = [
-    1.0,
-    0.4999241085205954,
-    0.3362085424447831,
-    0.22033064265583782,
-    0.32111510516756353,
-    2.5608350668154844e-08,
-    6.745675949859724e-08,
-    0.5975957150466477,
-];
-
-/// Coefficients of `R(y) ~ atanh(sqrt y) / sqrt y` on `[0, 1/9]`, lowest degree first, all
-/// positive (`R(0) = 1`); `max |2 z R(z^2) - 2 atanh z| = 4.5e-11` for `z` in `[0, 1/3]`.
-/// `-ln(tau) = 2 atanh((1 - tau) / (1 + tau))`, for `softplus(u) = -ln(sigmoid(-u))`, `u >= 0`.
-pub(crate) const ATANH_POS: [f64; 8] = [
-    1.0,
-    0.3333334107732802,
-    0.1999920203489027,
-    0.14314148979739547,
-    0.10657663750077867,
-    0.12345198878848164,
-    0.0,
-    0.0,
-];
 
 /// Evaluates a polynomial at `x` in `[0, 1]` (Horner); partial sums stay within `[-2, 2]`.
 /// (Estrin's scheme, shorter in latency, moved `f32`'s `u >= 0` branch to 3 ulp back at
@@ -278,12 +173,6 @@ pub(crate) fn g_rational_float<T: Real>(u: T) -> T {
     }
 }
 
-/// Whether `alpha` is in the activation's domain: finite and `> 0`.
-#[inline]
-pub fn alpha_valid<T: Real>(alpha: T) -> bool {
-    alpha.is_finite() && alpha > T::ZERO
-}
-
 /// [`f_alpha_inv`] in floats: the monotone form, `x` itself from `alpha x >= 64` on (where
 /// `g(u) / alpha = x` to every float's precision, and `alpha x` may overflow), capped at `x`
 /// from `alpha x >= 1` on (`g(u) < u` there) and at `MAX`; never NaN or infinite for finite
@@ -295,7 +184,8 @@ pub(crate) fn f_alpha_inv_float<T: Real>(
     inv_alpha: T::Work,
     activation: Activation,
 ) -> T {
-    if !alpha_valid(alpha) {
+    // Outside the domain (`alpha_valid`: finite and > 0).
+    if !(alpha.is_finite() && alpha > T::ZERO) {
         return T::TINY;
     }
     let u = x.to_work().sat_mul(alpha.to_work());
@@ -310,41 +200,11 @@ pub(crate) fn f_alpha_inv_float<T: Real>(
     if u >= <T::Work as Real>::from_f64(64.0) { x } else { f }
 }
 
-/// `g(u) = sigmoid(u) * softplus(u)` without `exp` or `log`: see the module docs.
-///
-/// # Examples
-/// ```
-/// use fixed::types::I16F16;
-/// use rrs_core::activation::g_rational;
-///
-/// let g0 = g_rational(I16F16::ZERO);
-/// assert!((g0.to_num::<f64>() - core::f64::consts::LN_2 / 2.0).abs() < 2.0 / 65536.0);
-/// ```
-#[inline]
-pub fn g_rational<T: Real>(u: T) -> T {
-    u.g_rational_kernel()
-}
-
 /// [`g_rational`] by the former generic algorithm in the working type (test reference).
 #[cfg(test)]
 #[inline]
 pub(crate) fn g_rational_generic<T: Real>(u: T) -> T {
     T::from_work(g_work(u.to_work())).max(T::TINY)
-}
-
-/// `g(u)` by the chosen evaluation (`Exact` falls back to `Rational` in fixed point).
-#[inline]
-pub fn g<T: Real>(u: T, activation: Activation) -> T {
-    match activation {
-        Activation::Exact => u.g_exact().max(T::TINY),
-        Activation::Rational => g_rational(u),
-    }
-}
-
-/// `sigmoid(u) = 1 / (1 + e^-u)` without an `exp` call (same `e^-|u|` as [`g_rational`]).
-#[inline]
-pub fn sigmoid_rational<T: Real>(u: T) -> T {
-    u.sigmoid_rational_kernel()
 }
 
 /// [`sigmoid_rational`] by the generic algorithm in the working type.
@@ -354,53 +214,6 @@ pub(crate) fn sigmoid_rational_generic<T: Real>(u: T) -> T {
     let e = exp_neg_abs(w);
     let numerator = if w >= <T::Work as Real>::ZERO { <T::Work as Real>::ONE } else { e };
     T::from_work(numerator.mul_bounded(<T::Work as Real>::ONE.sat_add(e).recip_1_2()))
-}
-
-/// `sigmoid(u)` by the chosen evaluation.
-#[inline]
-pub fn sigmoid<T: Real>(u: T, activation: Activation) -> T {
-    match activation {
-        Activation::Exact => u.sigmoid_exact(),
-        Activation::Rational => sigmoid_rational(u),
-    }
-}
-
-/// The RRS activation `f_alpha(x) = g(alpha x) / alpha` (paper Eq. 2), for `alpha > 0`.
-///
-/// Non-decreasing at adjacent inputs (fixed point and `f64` rational exactly; `f32` and the exact
-/// form within 2 ulp), never NaN or infinite for a finite `x`; an `alpha` that is not finite
-/// and `> 0` is rejected with [`Real::TINY`].
-///
-/// Smooth, strictly increasing, `f(0) = ln 2 / (2 alpha)`, `f'(0) = (1 + ln 2) / 4`,
-/// `f(x) ~ x` for large `x` and `f(x) -> 0+` for `x -> -inf`; never below [`Real::TINY`].
-/// The rational form computes the product, `g` and the quotient in the working type and rounds
-/// once.
-///
-/// # Examples
-/// ```
-/// use rrs_core::activation::{f_alpha, Activation};
-///
-/// let f = f_alpha(1.0f64, 0.5, Activation::Exact);
-/// assert!((f - 1.2126).abs() < 1e-4); // docs/algorithm.md §4 table: x = 1, alpha = 0.5
-/// ```
-#[inline]
-pub fn f_alpha<T: Real>(x: T, alpha: T, activation: Activation) -> T {
-    f_alpha_inv(x, alpha, inverse(alpha), activation)
-}
-
-/// `1 / alpha` in the working type, as [`f_alpha_inv`] takes it: saturating at `MAX` (floats: an
-/// alpha below `1 / MAX`), and 0 for an invalid alpha (not finite, or `<= 0`), which
-/// [`f_alpha_inv`] rejects anyway.
-#[inline]
-pub fn inverse<T: Real>(alpha: T) -> T::Work {
-    if alpha_valid(alpha) { alpha.inverse_work() } else { <T::Work as Real>::ZERO }
-}
-
-/// [`f_alpha`] with `1 / alpha` computed beforehand (by [`inverse`]): a multiplication instead
-/// of a division per reward, for the hot path where alpha changes rarely.
-#[inline]
-pub fn f_alpha_inv<T: Real>(x: T, alpha: T, inv_alpha: T::Work, activation: Activation) -> T {
-    T::f_alpha_kernel(x, alpha, inv_alpha, activation)
 }
 
 /// [`f_alpha_inv`] by the former generic algorithm in the working type (test reference).
