@@ -7,20 +7,26 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// Success.
+// Success. Every other code is negative. The functions that take a state return a *state
+// error* for unusable state memory: [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`], [`RRS_ERR_UNINIT`] or
+// [`RRS_ERR_CORRUPT`]; on any error nothing changed and no output was written.
 #define RRS_OK 0
 
 // A pointer argument was NULL.
 #define RRS_ERR_NULL -1
 
-// The state memory is smaller than [`RRS_STATE_SIZE`].
+// The state memory is smaller than [`RRS_STATE_SIZE`], or a batch is longer than `PTRDIFF_MAX`
+// bytes or runs past the end of the address space.
 #define RRS_ERR_SIZE -2
 
 // The state memory is not aligned to [`RRS_STATE_ALIGN`].
 #define RRS_ERR_ALIGN -3
 
-// The configuration is invalid (a non-positive alpha or eps, reversed alpha bounds, a zero
-// window, an unknown scale or activation code, or the exact activation in fixed point).
+// The configuration is invalid: an unknown scale, alpha rule or activation code, the exact
+// activation in fixed point, a zero window, an alpha value (`alpha`, or `alpha_min` and
+// `alpha_max`) outside `[RRS_ALPHA_LOWEST, RRS_ALPHA_HIGHEST]` or NaN, `alpha_min > alpha_max`,
+// or an `eps` that is not 0 and not in `(0, RRS_EPS_HIGHEST]`, or rounds to 0 in the number
+// format. The same rules for both formats: values are checked as `float`s before rounding.
 #define RRS_ERR_CONFIG -4
 
 // A reward was NaN or infinite (`float` only); nothing changed.
@@ -29,8 +35,25 @@
 // Shaping needs statistics: observe a reward first.
 #define RRS_ERR_EMPTY -6
 
-// The state memory was not initialized by the `init` function of this number format.
+// The state memory was not initialized by the `init` function of this number format: its tag
+// is missing (zero-filled or never initialized memory) or is the other format's.
 #define RRS_ERR_UNINIT -7
+
+// The state memory has this format's tag, but is not a state of this build of the library, or
+// is damaged: its layout word (state size and layout version) differs, its configuration
+// checksum does not match, a configuration code or value is out of range, or its running alpha
+// is invalid. It was not used and nothing changed; initialize it again. A state kept in
+// retained RAM across a firmware update, or partly overwritten, gives this.
+#define RRS_ERR_CORRUPT -8
+
+// An output pointer or the batch array overlaps the state memory (its `RRS_STATE_SIZE` bytes);
+// nothing changed.
+#define RRS_ERR_OVERLAP -9
+
+// The result would not be finite (`float` only): a shaped value, or the statistics after an
+// observed reward (for example 2e38 after -2e38), would be infinite or NaN. Nothing changed and
+// no output was written.
+#define RRS_ERR_RANGE -10
 
 // Bytes of state memory a shaper needs (either number format, any target).
 #define RRS_STATE_SIZE 144
@@ -53,6 +76,15 @@
 // The adaptive rule over `window` steps within `[alpha_min, alpha_max]`: RRS(auto).
 #define RRS_ALPHA_ADAPTIVE 1
 
+// Smallest accepted alpha value (`2^-10`; exact in both number formats).
+#define RRS_ALPHA_LOWEST 0.0009765625
+
+// Largest accepted alpha value (`2^10`).
+#define RRS_ALPHA_HIGHEST 1024.0
+
+// Largest accepted `eps` (`2^14`; Q16.16 holds up to `32768 - 2^-16`).
+#define RRS_EPS_HIGHEST 16384.0
+
 // The type's default: exact (libm) for `float`, rational for Q16.16.
 #define RRS_ACTIVATION_DEFAULT 0
 
@@ -74,13 +106,15 @@ typedef struct {
   uint32_t window;
   // `RRS_ACTIVATION_*`.
   uint32_t activation;
-  // The constant alpha (fixed rule; > 0).
+  // The constant alpha (fixed rule; in `[RRS_ALPHA_LOWEST, RRS_ALPHA_HIGHEST]`).
   float alpha;
-  // Lower alpha bound (adaptive rule; > 0).
+  // Lower alpha bound (adaptive rule; in `[RRS_ALPHA_LOWEST, RRS_ALPHA_HIGHEST]`).
   float alpha_min;
-  // Upper alpha bound and initial alpha (adaptive rule; >= `alpha_min`).
+  // Upper alpha bound and initial alpha (adaptive rule; `alpha_min <= alpha_max <=
+  // RRS_ALPHA_HIGHEST`).
   float alpha_max;
-  // Floor of `scale_D`; 0 selects the type's default (`1e-8`, or one LSB of Q16.16).
+  // Floor of `scale_D`: 0 selects the type's default (`1e-8`, or one LSB of Q16.16), else in
+  // `(0, RRS_EPS_HIGHEST]` and not rounding to 0 in the number format.
   float eps;
 } rrs_config;
 
@@ -99,7 +133,7 @@ int32_t rrs_config_default(rrs_config *config);
 // [`RRS_STATE_ALIGN`].
 //
 // Returns [`RRS_OK`], [`RRS_ERR_NULL`], [`RRS_ERR_SIZE`], [`RRS_ERR_ALIGN`] or
-// [`RRS_ERR_CONFIG`]; on an error `mem` is unchanged.
+// [`RRS_ERR_CONFIG`] (the same rules for both number formats); on an error `mem` is unchanged.
 //
 // # Safety
 // `mem` is NULL or valid for writes of `len` bytes; `config` is NULL or points to an
@@ -108,19 +142,22 @@ int32_t rrs_f32_init(void *mem, size_t len, const rrs_config *config);
 
 // Adds a reward to the statistics and takes one step of the alpha rule.
 //
-// Returns [`RRS_OK`], [`RRS_ERR_NON_FINITE`] (nothing changed), [`RRS_ERR_NULL`],
-// [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`].
+// Returns [`RRS_OK`]; [`RRS_ERR_NON_FINITE`] for a NaN or infinite reward, [`RRS_ERR_RANGE`]
+// when the statistics would no longer be finite (`float`); or a state error:
+// [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`], [`RRS_ERR_UNINIT`] or [`RRS_ERR_CORRUPT`]. On an error nothing changed.
 //
 // # Safety
-// `mem` is NULL, zero-filled ([`RRS_ERR_UNINIT`]) or initialized by `rrs_f32_init` (an
-// aligned state of another number format also gives [`RRS_ERR_UNINIT`]), and no other call
-// uses it at the same time.
-int32_t rrs_f32_observe(void *mem, float reward);
+// `mem` is NULL or valid for reads and writes of [`RRS_STATE_SIZE`] bytes, whatever they hold
+// (state memory not written by `rrs_f32_init` gives [`RRS_ERR_UNINIT`] or [`RRS_ERR_CORRUPT`]),
+// and no other call uses it at the same time.
+int32_t rrs_f32_observe(void *mem,
+                        float reward);
 
 // Shapes a reward with the current statistics and alpha into `*out`; changes nothing.
 //
-// Returns [`RRS_OK`], [`RRS_ERR_EMPTY`] (no reward observed yet), [`RRS_ERR_NON_FINITE`],
-// [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]; `*out` is written only on success.
+// Returns [`RRS_OK`]; [`RRS_ERR_EMPTY`] (no reward observed yet), [`RRS_ERR_NON_FINITE`],
+// [`RRS_ERR_RANGE`] when the shaped value would not be finite (`float`), [`RRS_ERR_NULL`] or
+// [`RRS_ERR_OVERLAP`] for `out`; or a state error. `*out` is written only on success.
 //
 // # Safety
 // `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
@@ -128,8 +165,8 @@ int32_t rrs_f32_shape(const void *mem, float reward, float *out);
 
 // One stream step: observes the reward, then shapes it into `*out`.
 //
-// Returns the codes of `rrs_f32_observe` and `rrs_f32_shape`; with `out` NULL nothing is
-// observed.
+// Returns the codes of `rrs_f32_observe` and `rrs_f32_shape`; on any error (a shaped value
+// that would not be finite, a NULL or overlapping `out`) nothing is observed.
 //
 // # Safety
 // `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
@@ -137,16 +174,21 @@ int32_t rrs_f32_step(void *mem, float reward, float *out);
 
 // Shapes `n` rewards in place with the current statistics and alpha.
 //
-// Returns [`RRS_OK`], or with the array untouched [`RRS_ERR_EMPTY`], [`RRS_ERR_NON_FINITE`]
-// (if any reward is), [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]. `rewards` may
-// be NULL when `n` is 0.
+// Returns [`RRS_OK`], or with the array untouched: [`RRS_ERR_EMPTY`], [`RRS_ERR_NON_FINITE`]
+// (if any reward is), [`RRS_ERR_RANGE`] (if any shaped value would not be finite, `float`),
+// [`RRS_ERR_NULL`] (`rewards` NULL with `n > 0`), [`RRS_ERR_SIZE`] (`n` values are more than
+// `PTRDIFF_MAX` bytes or run past the end of the address space), [`RRS_ERR_ALIGN`] (`rewards`
+// misaligned), [`RRS_ERR_OVERLAP`] (the array overlaps the state), or a state error.
+// `rewards` may be NULL when `n` is 0.
 //
 // # Safety
-// `mem` as for `rrs_f32_observe`; `rewards` is NULL or points to `n` writable values that do
-// not overlap the state.
+// `mem` as for `rrs_f32_observe`; `rewards` is NULL or points to `n` readable and writable
+// values.
 int32_t rrs_f32_shape_batch(const void *mem, float *rewards, size_t n);
 
 // The current alpha into `*out`.
+//
+// Returns [`RRS_OK`], [`RRS_ERR_NULL`] or [`RRS_ERR_OVERLAP`] for `out`, or a state error.
 //
 // # Safety
 // `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
@@ -154,44 +196,49 @@ int32_t rrs_f32_alpha(const void *mem, float *out);
 
 // The number of rewards observed into `*out`.
 //
+// Returns [`RRS_OK`], [`RRS_ERR_NULL`] or [`RRS_ERR_OVERLAP`] for `out`, or a state error.
+//
 // # Safety
 // `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
 int32_t rrs_f32_count(const void *mem, uint64_t *out);
 
 // Forgets every reward and restarts the alpha rule; the configuration stays.
 //
+// Returns [`RRS_OK`] or a state error: a damaged state is not reset, initialize it again.
+//
 // # Safety
 // `mem` as for `rrs_f32_observe`.
 int32_t rrs_f32_reset(void *mem);
 
-// Initializes a Q16.16 (`int32_t`, value = raw / 65536) shaper in `mem`: `len` bytes, at least [`RRS_STATE_SIZE`], aligned to
-// [`RRS_STATE_ALIGN`].
+// Initializes a Q16.16 (`int32_t`, value = raw / 65536) shaper in `mem`: `len` bytes, at
+// least [`RRS_STATE_SIZE`], aligned to [`RRS_STATE_ALIGN`].
 //
 // Returns [`RRS_OK`], [`RRS_ERR_NULL`], [`RRS_ERR_SIZE`], [`RRS_ERR_ALIGN`] or
-// [`RRS_ERR_CONFIG`]; on an error `mem` is unchanged.
+// [`RRS_ERR_CONFIG`] (the same rules for both number formats); on an error `mem` is unchanged.
 //
 // # Safety
 // `mem` is NULL or valid for writes of `len` bytes; `config` is NULL or points to an
 // `RrsConfig`.
-int32_t rrs_q16_init(void *mem,
-                     size_t len,
-                     const rrs_config *config);
+int32_t rrs_q16_init(void *mem, size_t len, const rrs_config *config);
 
 // Adds a reward to the statistics and takes one step of the alpha rule.
 //
-// Returns [`RRS_OK`], [`RRS_ERR_NON_FINITE`] (nothing changed), [`RRS_ERR_NULL`],
-// [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`].
+// Returns [`RRS_OK`]; [`RRS_ERR_NON_FINITE`] for a NaN or infinite reward, [`RRS_ERR_RANGE`]
+// when the statistics would no longer be finite (`float`); or a state error:
+// [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`], [`RRS_ERR_UNINIT`] or [`RRS_ERR_CORRUPT`]. On an error nothing changed.
 //
 // # Safety
-// `mem` is NULL, zero-filled ([`RRS_ERR_UNINIT`]) or initialized by `rrs_q16_init` (an
-// aligned state of another number format also gives [`RRS_ERR_UNINIT`]), and no other call
-// uses it at the same time.
-int32_t rrs_q16_observe(void *mem, int32_t reward);
+// `mem` is NULL or valid for reads and writes of [`RRS_STATE_SIZE`] bytes, whatever they hold
+// (state memory not written by `rrs_q16_init` gives [`RRS_ERR_UNINIT`] or [`RRS_ERR_CORRUPT`]),
+// and no other call uses it at the same time.
+int32_t rrs_q16_observe(void *mem,
+                        int32_t reward);
 
 // Shapes a reward with the current statistics and alpha into `*out`; changes nothing.
 //
-// Returns [`RRS_OK`], [`RRS_ERR_EMPTY`] (no reward observed yet), [`RRS_ERR_NON_FINITE`],
-// [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]; `*out` is written only on success.
+// Returns [`RRS_OK`]; [`RRS_ERR_EMPTY`] (no reward observed yet), [`RRS_ERR_NON_FINITE`],
+// [`RRS_ERR_RANGE`] when the shaped value would not be finite (`float`), [`RRS_ERR_NULL`] or
+// [`RRS_ERR_OVERLAP`] for `out`; or a state error. `*out` is written only on success.
 //
 // # Safety
 // `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
@@ -199,8 +246,8 @@ int32_t rrs_q16_shape(const void *mem, int32_t reward, int32_t *out);
 
 // One stream step: observes the reward, then shapes it into `*out`.
 //
-// Returns the codes of `rrs_q16_observe` and `rrs_q16_shape`; with `out` NULL nothing is
-// observed.
+// Returns the codes of `rrs_q16_observe` and `rrs_q16_shape`; on any error (a shaped value
+// that would not be finite, a NULL or overlapping `out`) nothing is observed.
 //
 // # Safety
 // `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
@@ -208,16 +255,21 @@ int32_t rrs_q16_step(void *mem, int32_t reward, int32_t *out);
 
 // Shapes `n` rewards in place with the current statistics and alpha.
 //
-// Returns [`RRS_OK`], or with the array untouched [`RRS_ERR_EMPTY`], [`RRS_ERR_NON_FINITE`]
-// (if any reward is), [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]. `rewards` may
-// be NULL when `n` is 0.
+// Returns [`RRS_OK`], or with the array untouched: [`RRS_ERR_EMPTY`], [`RRS_ERR_NON_FINITE`]
+// (if any reward is), [`RRS_ERR_RANGE`] (if any shaped value would not be finite, `float`),
+// [`RRS_ERR_NULL`] (`rewards` NULL with `n > 0`), [`RRS_ERR_SIZE`] (`n` values are more than
+// `PTRDIFF_MAX` bytes or run past the end of the address space), [`RRS_ERR_ALIGN`] (`rewards`
+// misaligned), [`RRS_ERR_OVERLAP`] (the array overlaps the state), or a state error.
+// `rewards` may be NULL when `n` is 0.
 //
 // # Safety
-// `mem` as for `rrs_q16_observe`; `rewards` is NULL or points to `n` writable values that do
-// not overlap the state.
+// `mem` as for `rrs_q16_observe`; `rewards` is NULL or points to `n` readable and writable
+// values.
 int32_t rrs_q16_shape_batch(const void *mem, int32_t *rewards, size_t n);
 
 // The current alpha into `*out`.
+//
+// Returns [`RRS_OK`], [`RRS_ERR_NULL`] or [`RRS_ERR_OVERLAP`] for `out`, or a state error.
 //
 // # Safety
 // `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
@@ -225,15 +277,25 @@ int32_t rrs_q16_alpha(const void *mem, int32_t *out);
 
 // The number of rewards observed into `*out`.
 //
+// Returns [`RRS_OK`], [`RRS_ERR_NULL`] or [`RRS_ERR_OVERLAP`] for `out`, or a state error.
+//
 // # Safety
 // `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
 int32_t rrs_q16_count(const void *mem, uint64_t *out);
 
 // Forgets every reward and restarts the alpha rule; the configuration stays.
 //
+// Returns [`RRS_OK`] or a state error: a damaged state is not reset, initialize it again.
+//
 // # Safety
 // `mem` as for `rrs_q16_observe`.
 int32_t rrs_q16_reset(void *mem);
+
+// Bare-metal ARM builds only: called should the library ever panic (no code path does).
+// Define it in the firmware to log, reset or halt; it must not return. The library's own
+// definition is weak and executes an undefined instruction (`udf`): the core takes a
+// HardFault instead of spinning silently.
+extern void rrs_panic_hook(void);
 
 #ifdef __cplusplus
 }  // extern "C"

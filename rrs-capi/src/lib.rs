@@ -14,29 +14,53 @@
 #[cfg(not(target_os = "none"))]
 extern crate std;
 
-use core::ffi::c_void;
-use core::mem::{align_of, size_of};
+mod api;
+mod config;
+mod format;
+mod ops;
+#[cfg(all(target_os = "none", feature = "panic-handler", not(test)))]
+mod panic;
+mod state;
 
-use rrs_core::fixed::types::I16F16;
-use rrs_core::{Activation, Config, ConfigError, Error, Real, Scale, Shaper};
+pub use api::*;
 
-/// Success.
+/// Success. Every other code is negative. The functions that take a state return a *state
+/// error* for unusable state memory: [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`], [`RRS_ERR_UNINIT`] or
+/// [`RRS_ERR_CORRUPT`]; on any error nothing changed and no output was written.
 pub const RRS_OK: i32 = 0;
 /// A pointer argument was NULL.
 pub const RRS_ERR_NULL: i32 = -1;
-/// The state memory is smaller than [`RRS_STATE_SIZE`].
+/// The state memory is smaller than [`RRS_STATE_SIZE`], or a batch is longer than `PTRDIFF_MAX`
+/// bytes or runs past the end of the address space.
 pub const RRS_ERR_SIZE: i32 = -2;
 /// The state memory is not aligned to [`RRS_STATE_ALIGN`].
 pub const RRS_ERR_ALIGN: i32 = -3;
-/// The configuration is invalid (a non-positive alpha or eps, reversed alpha bounds, a zero
-/// window, an unknown scale or activation code, or the exact activation in fixed point).
+/// The configuration is invalid: an unknown scale, alpha rule or activation code, the exact
+/// activation in fixed point, a zero window, an alpha value (`alpha`, or `alpha_min` and
+/// `alpha_max`) outside `[RRS_ALPHA_LOWEST, RRS_ALPHA_HIGHEST]` or NaN, `alpha_min > alpha_max`,
+/// or an `eps` that is not 0 and not in `(0, RRS_EPS_HIGHEST]`, or rounds to 0 in the number
+/// format. The same rules for both formats: values are checked as `float`s before rounding.
 pub const RRS_ERR_CONFIG: i32 = -4;
 /// A reward was NaN or infinite (`float` only); nothing changed.
 pub const RRS_ERR_NON_FINITE: i32 = -5;
 /// Shaping needs statistics: observe a reward first.
 pub const RRS_ERR_EMPTY: i32 = -6;
-/// The state memory was not initialized by the `init` function of this number format.
+/// The state memory was not initialized by the `init` function of this number format: its tag
+/// is missing (zero-filled or never initialized memory) or is the other format's.
 pub const RRS_ERR_UNINIT: i32 = -7;
+/// The state memory has this format's tag, but is not a state of this build of the library, or
+/// is damaged: its layout word (state size and layout version) differs, its configuration
+/// checksum does not match, a configuration code or value is out of range, or its running alpha
+/// is invalid. It was not used and nothing changed; initialize it again. A state kept in
+/// retained RAM across a firmware update, or partly overwritten, gives this.
+pub const RRS_ERR_CORRUPT: i32 = -8;
+/// An output pointer or the batch array overlaps the state memory (its `RRS_STATE_SIZE` bytes);
+/// nothing changed.
+pub const RRS_ERR_OVERLAP: i32 = -9;
+/// The result would not be finite (`float` only): a shaped value, or the statistics after an
+/// observed reward (for example 2e38 after -2e38), would be infinite or NaN. Nothing changed and
+/// no output was written.
+pub const RRS_ERR_RANGE: i32 = -10;
 
 /// Bytes of state memory a shaper needs (either number format, any target).
 pub const RRS_STATE_SIZE: usize = 144;
@@ -54,6 +78,13 @@ pub const RRS_SCALE_STD: u32 = 2;
 pub const RRS_ALPHA_FIXED: u32 = 0;
 /// The adaptive rule over `window` steps within `[alpha_min, alpha_max]`: RRS(auto).
 pub const RRS_ALPHA_ADAPTIVE: u32 = 1;
+
+/// Smallest accepted alpha value (`2^-10`; exact in both number formats).
+pub const RRS_ALPHA_LOWEST: f32 = 0.0009765625;
+/// Largest accepted alpha value (`2^10`).
+pub const RRS_ALPHA_HIGHEST: f32 = 1024.0;
+/// Largest accepted `eps` (`2^14`; Q16.16 holds up to `32768 - 2^-16`).
+pub const RRS_EPS_HIGHEST: f32 = 16384.0;
 
 /// The type's default: exact (libm) for `float`, rational for Q16.16.
 pub const RRS_ACTIVATION_DEFAULT: u32 = 0;
@@ -76,145 +107,16 @@ pub struct RrsConfig {
     pub window: u32,
     /// `RRS_ACTIVATION_*`.
     pub activation: u32,
-    /// The constant alpha (fixed rule; > 0).
+    /// The constant alpha (fixed rule; in `[RRS_ALPHA_LOWEST, RRS_ALPHA_HIGHEST]`).
     pub alpha: f32,
-    /// Lower alpha bound (adaptive rule; > 0).
+    /// Lower alpha bound (adaptive rule; in `[RRS_ALPHA_LOWEST, RRS_ALPHA_HIGHEST]`).
     pub alpha_min: f32,
-    /// Upper alpha bound and initial alpha (adaptive rule; >= `alpha_min`).
+    /// Upper alpha bound and initial alpha (adaptive rule; `alpha_min <= alpha_max <=
+    /// RRS_ALPHA_HIGHEST`).
     pub alpha_max: f32,
-    /// Floor of `scale_D`; 0 selects the type's default (`1e-8`, or one LSB of Q16.16).
+    /// Floor of `scale_D`: 0 selects the type's default (`1e-8`, or one LSB of Q16.16), else in
+    /// `(0, RRS_EPS_HIGHEST]` and not rounding to 0 in the number format.
     pub eps: f32,
-}
-
-/// Memory layout of an initialized state: a tag saying which `init` wrote it, then the shaper.
-#[repr(C)]
-struct Slot<T: Real> {
-    tag: u32,
-    shaper: Shaper<T>,
-}
-
-const TAG_F32: u32 = u32::from_le_bytes(*b"RRSf");
-const TAG_Q16: u32 = u32::from_le_bytes(*b"RRSq");
-
-// The advertised size and alignment hold on every target this is built for.
-const _: () = {
-    assert!(size_of::<Slot<f32>>() <= RRS_STATE_SIZE);
-    assert!(size_of::<Slot<I16F16>>() <= RRS_STATE_SIZE);
-    assert!(align_of::<Slot<f32>>() <= RRS_STATE_ALIGN);
-    assert!(align_of::<Slot<I16F16>>() <= RRS_STATE_ALIGN);
-};
-
-fn error_code(e: Error) -> i32 {
-    match e {
-        Error::NonFinite => RRS_ERR_NON_FINITE,
-        Error::Empty => RRS_ERR_EMPTY,
-        _ => RRS_ERR_CONFIG,
-    }
-}
-
-/// The rrs-core configuration of a C one, in `T`.
-fn to_config<T: Real>(c: &RrsConfig) -> Result<Config<T>, ConfigError> {
-    let scale = match c.scale {
-        RRS_SCALE_MAX => Scale::Max,
-        RRS_SCALE_MAX_ABS => Scale::MaxAbs,
-        RRS_SCALE_STD => Scale::Std,
-        _ => return Err(ConfigError::EpsNotPositive),
-    };
-    let activation = match c.activation {
-        RRS_ACTIVATION_DEFAULT => Activation::default_for::<T>(),
-        RRS_ACTIVATION_EXACT => Activation::Exact,
-        RRS_ACTIVATION_RATIONAL => Activation::Rational,
-        _ => return Err(ConfigError::ExactNeedsFloat),
-    };
-    let real = |x: f32| T::from_f64(f64::from(x));
-    let eps = if c.eps == 0.0 { T::DEFAULT_EPS } else { real(c.eps) };
-    let config = Config::<T>::new().with_scale(scale).with_eps(eps).with_activation(activation);
-    let config = match c.alpha_mode {
-        RRS_ALPHA_FIXED => config.with_fixed_alpha(real(c.alpha)),
-        RRS_ALPHA_ADAPTIVE => {
-            config.with_adaptive_alpha(c.window, real(c.alpha_min), real(c.alpha_max))
-        }
-        _ => return Err(ConfigError::ZeroWindow),
-    };
-    config.validate()?;
-    Ok(config)
-}
-
-/// Checks size and alignment, then writes an initialized slot.
-///
-/// # Safety
-/// `mem` is NULL or valid for writes of `len` bytes.
-unsafe fn init<T: Real>(tag: u32, mem: *mut c_void, len: usize, config: *const RrsConfig) -> i32 {
-    if mem.is_null() || config.is_null() {
-        return RRS_ERR_NULL;
-    }
-    if len < RRS_STATE_SIZE {
-        return RRS_ERR_SIZE;
-    }
-    if !mem.addr().is_multiple_of(RRS_STATE_ALIGN) {
-        return RRS_ERR_ALIGN;
-    }
-    // SAFETY: `config` is non-NULL and, by the contract of the public functions, points to a
-    // readable `RrsConfig` (plain integers and floats: every bit pattern is valid).
-    let c = unsafe { config.read_unaligned() };
-    let shaper = match to_config::<T>(&c).map_err(Error::from).and_then(Shaper::new) {
-        Ok(s) => s,
-        Err(e) => return error_code(e),
-    };
-    // SAFETY: `mem` is non-NULL, aligned to RRS_STATE_ALIGN >= align_of::<Slot<T>>() and valid
-    // for RRS_STATE_SIZE >= size_of::<Slot<T>>() bytes of writes (checked above and asserted at
-    // compile time); `write` does not read or drop the old contents.
-    unsafe { mem.cast::<Slot<T>>().write(Slot { tag, shaper }) };
-    RRS_OK
-}
-
-/// The shaper in `mem`, if `mem` holds an initialized slot with this tag.
-///
-/// # Safety
-/// `mem` is NULL, or points to `RRS_STATE_SIZE` readable bytes aligned to `RRS_STATE_ALIGN`
-/// that were initialized by `init` (any tag) or zero-filled, and not accessed through any other
-/// pointer during the returned borrow.
-unsafe fn slot<'a, T: Real>(tag: u32, mem: *const c_void) -> Result<&'a Shaper<T>, i32> {
-    if mem.is_null() {
-        return Err(RRS_ERR_NULL);
-    }
-    if !mem.addr().is_multiple_of(RRS_STATE_ALIGN) {
-        return Err(RRS_ERR_ALIGN);
-    }
-    // SAFETY: non-NULL and aligned (checked), and by the contract the first 4 bytes are
-    // initialized (written by `init`, or zero).
-    if unsafe { mem.cast::<u32>().read() } != tag {
-        return Err(RRS_ERR_UNINIT);
-    }
-    // SAFETY: the tag says `init::<T>` wrote a `Slot<T>` here; aliasing is the caller's
-    // contract.
-    Ok(unsafe { &(*mem.cast::<Slot<T>>()).shaper })
-}
-
-/// Mutable counterpart of [`slot`].
-///
-/// # Safety
-/// As for [`slot`], and the memory is writable.
-unsafe fn slot_mut<'a, T: Real>(tag: u32, mem: *mut c_void) -> Result<&'a mut Shaper<T>, i32> {
-    // SAFETY: same contract as `slot`, which checks the tag.
-    unsafe { slot::<T>(tag, mem)? };
-    // SAFETY: `slot` verified that an initialized `Slot<T>` is here; the caller guarantees
-    // exclusive, writable access for the borrow.
-    Ok(unsafe { &mut (*mem.cast::<Slot<T>>()).shaper })
-}
-
-/// Writes `value` through `out`, or reports NULL.
-///
-/// # Safety
-/// `out` is NULL or valid for a write of `T`.
-unsafe fn put<T>(out: *mut T, value: T) -> i32 {
-    if out.is_null() {
-        return RRS_ERR_NULL;
-    }
-    // SAFETY: non-NULL, and writable by the caller's contract (alignment: C pointers to
-    // float/int32_t are aligned).
-    unsafe { out.write(value) };
-    RRS_OK
 }
 
 /// Fills `config` with the paper's defaults: scale `max_D`, adaptive alpha with window 100000
@@ -224,6 +126,9 @@ unsafe fn put<T>(out: *mut T, value: T) -> i32 {
 /// `config` is NULL or valid for a write of an `RrsConfig`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn rrs_config_default(config: *mut RrsConfig) -> i32 {
+    if config.is_null() {
+        return RRS_ERR_NULL;
+    }
     let value = RrsConfig {
         scale: RRS_SCALE_MAX,
         alpha_mode: RRS_ALPHA_ADAPTIVE,
@@ -234,352 +139,10 @@ pub unsafe extern "C" fn rrs_config_default(config: *mut RrsConfig) -> i32 {
         alpha_max: 1.0,
         eps: 0.0,
     };
-    // SAFETY: forwarded contract.
-    unsafe { put(config, value) }
-}
-
-/// Adds a reward (the body of the `observe` functions).
-///
-/// # Safety
-/// The contract of [`slot_mut`].
-unsafe fn observe<T: Real>(tag: u32, mem: *mut c_void, r: T) -> i32 {
-    // SAFETY: forwarded contract.
-    match unsafe { slot_mut::<T>(tag, mem) } {
-        Ok(s) => s.observe(r).map_or_else(error_code, |()| RRS_OK),
-        Err(e) => e,
-    }
-}
-
-/// Shapes a reward (the body of the `shape` functions).
-///
-/// # Safety
-/// The contract of [`slot`]; `out` is NULL or writable.
-unsafe fn shape<T: Real, C>(
-    tag: u32,
-    mem: *const c_void,
-    r: T,
-    out: *mut C,
-    from: fn(T) -> C,
-) -> i32 {
-    // SAFETY: forwarded contract.
-    match unsafe { slot::<T>(tag, mem) } {
-        Ok(s) => match s.shape(r) {
-            // SAFETY: forwarded contract.
-            Ok(y) => unsafe { put(out, from(y)) },
-            Err(e) => error_code(e),
-        },
-        Err(e) => e,
-    }
-}
-
-/// Observes, then shapes (the body of the `step` functions).
-///
-/// # Safety
-/// The contract of [`slot_mut`]; `out` is NULL or writable.
-unsafe fn step<T: Real, C>(tag: u32, mem: *mut c_void, r: T, out: *mut C, from: fn(T) -> C) -> i32 {
-    if out.is_null() {
-        return RRS_ERR_NULL;
-    }
-    // SAFETY: forwarded contract.
-    match unsafe { slot_mut::<T>(tag, mem) } {
-        Ok(s) => match s.step(r) {
-            // SAFETY: forwarded contract.
-            Ok(y) => unsafe { put(out, from(y)) },
-            Err(e) => error_code(e),
-        },
-        Err(e) => e,
-    }
-}
-
-/// Shapes `n` values in place (the body of the `shape_batch` functions).
-///
-/// # Safety
-/// The contract of [`slot`]; `rewards` is NULL or points to `n` writable values of a type with
-/// the layout of `T`, not aliased by `mem`.
-unsafe fn shape_batch<T: Real>(tag: u32, mem: *const c_void, rewards: *mut T, n: usize) -> i32 {
-    // SAFETY: forwarded contract.
-    let s = match unsafe { slot::<T>(tag, mem) } {
-        Ok(s) => s,
-        Err(e) => return e,
-    };
-    let values: &mut [T] = if n == 0 {
-        &mut []
-    } else if rewards.is_null() {
-        return RRS_ERR_NULL;
-    } else {
-        // SAFETY: non-NULL, `n` values of `T`'s layout, writable and unaliased by the contract.
-        unsafe { core::slice::from_raw_parts_mut(rewards, n) }
-    };
-    s.shape_batch(values).map_or_else(error_code, |()| RRS_OK)
-}
-
-/// Reads something of the shaper (the body of the `alpha` and `count` functions).
-///
-/// # Safety
-/// The contract of [`slot`]; `out` is NULL or writable.
-unsafe fn query<T: Real, C>(
-    tag: u32,
-    mem: *const c_void,
-    out: *mut C,
-    get: fn(&Shaper<T>) -> C,
-) -> i32 {
-    // SAFETY: forwarded contract.
-    match unsafe { slot::<T>(tag, mem) } {
-        // SAFETY: forwarded contract.
-        Ok(s) => unsafe { put(out, get(s)) },
-        Err(e) => e,
-    }
-}
-
-/// Forgets every reward (the body of the `reset` functions).
-///
-/// # Safety
-/// The contract of [`slot_mut`].
-unsafe fn reset<T: Real>(tag: u32, mem: *mut c_void) -> i32 {
-    // SAFETY: forwarded contract.
-    match unsafe { slot_mut::<T>(tag, mem) } {
-        Ok(s) => {
-            s.reset();
-            RRS_OK
-        }
-        Err(e) => e,
-    }
-}
-
-fn count<T: Real>(s: &Shaper<T>) -> u64 {
-    use rrs_core::Statistics;
-    s.stats().count()
-}
-
-// Q16.16 values cross the boundary as `int32_t`; `I16F16` is a transparent `i32`.
-const _: () =
-    assert!(size_of::<i32>() == size_of::<I16F16>() && align_of::<i32>() == align_of::<I16F16>());
-
-/// Initializes a `float` shaper in `mem`: `len` bytes, at least [`RRS_STATE_SIZE`], aligned to
-/// [`RRS_STATE_ALIGN`].
-///
-/// Returns [`RRS_OK`], [`RRS_ERR_NULL`], [`RRS_ERR_SIZE`], [`RRS_ERR_ALIGN`] or
-/// [`RRS_ERR_CONFIG`]; on an error `mem` is unchanged.
-///
-/// # Safety
-/// `mem` is NULL or valid for writes of `len` bytes; `config` is NULL or points to an
-/// `RrsConfig`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_init(
-    mem: *mut c_void,
-    len: usize,
-    config: *const RrsConfig,
-) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { init::<f32>(TAG_F32, mem, len, config) }
-}
-
-/// Adds a reward to the statistics and takes one step of the alpha rule.
-///
-/// Returns [`RRS_OK`], [`RRS_ERR_NON_FINITE`] (nothing changed), [`RRS_ERR_NULL`],
-/// [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`].
-///
-/// # Safety
-/// `mem` is NULL, zero-filled ([`RRS_ERR_UNINIT`]) or initialized by `rrs_f32_init` (an
-/// aligned state of another number format also gives [`RRS_ERR_UNINIT`]), and no other call
-/// uses it at the same time.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_observe(mem: *mut c_void, reward: f32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { observe(TAG_F32, mem, reward) }
-}
-
-/// Shapes a reward with the current statistics and alpha into `*out`; changes nothing.
-///
-/// Returns [`RRS_OK`], [`RRS_ERR_EMPTY`] (no reward observed yet), [`RRS_ERR_NON_FINITE`],
-/// [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]; `*out` is written only on success.
-///
-/// # Safety
-/// `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_shape(mem: *const c_void, reward: f32, out: *mut f32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { shape(TAG_F32, mem, reward, out, |y| y) }
-}
-
-/// One stream step: observes the reward, then shapes it into `*out`.
-///
-/// Returns the codes of `rrs_f32_observe` and `rrs_f32_shape`; with `out` NULL nothing is
-/// observed.
-///
-/// # Safety
-/// `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_step(mem: *mut c_void, reward: f32, out: *mut f32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { step(TAG_F32, mem, reward, out, |y| y) }
-}
-
-/// Shapes `n` rewards in place with the current statistics and alpha.
-///
-/// Returns [`RRS_OK`], or with the array untouched [`RRS_ERR_EMPTY`], [`RRS_ERR_NON_FINITE`]
-/// (if any reward is), [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]. `rewards` may
-/// be NULL when `n` is 0.
-///
-/// # Safety
-/// `mem` as for `rrs_f32_observe`; `rewards` is NULL or points to `n` writable values that do
-/// not overlap the state.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_shape_batch(
-    mem: *const c_void,
-    rewards: *mut f32,
-    n: usize,
-) -> i32 {
-    // SAFETY: forwarded contract; `f32` has the layout of `f32`.
-    unsafe { shape_batch::<f32>(TAG_F32, mem, rewards, n) }
-}
-
-/// The current alpha into `*out`.
-///
-/// # Safety
-/// `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_alpha(mem: *const c_void, out: *mut f32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { query(TAG_F32, mem, out, |s: &Shaper<f32>| s.alpha()) }
-}
-
-/// The number of rewards observed into `*out`.
-///
-/// # Safety
-/// `mem` as for `rrs_f32_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_count(mem: *const c_void, out: *mut u64) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { query(TAG_F32, mem, out, count::<f32>) }
-}
-
-/// Forgets every reward and restarts the alpha rule; the configuration stays.
-///
-/// # Safety
-/// `mem` as for `rrs_f32_observe`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_f32_reset(mem: *mut c_void) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { reset::<f32>(TAG_F32, mem) }
-}
-
-/// Initializes a Q16.16 (`int32_t`, value = raw / 65536) shaper in `mem`: `len` bytes, at least [`RRS_STATE_SIZE`], aligned to
-/// [`RRS_STATE_ALIGN`].
-///
-/// Returns [`RRS_OK`], [`RRS_ERR_NULL`], [`RRS_ERR_SIZE`], [`RRS_ERR_ALIGN`] or
-/// [`RRS_ERR_CONFIG`]; on an error `mem` is unchanged.
-///
-/// # Safety
-/// `mem` is NULL or valid for writes of `len` bytes; `config` is NULL or points to an
-/// `RrsConfig`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_init(
-    mem: *mut c_void,
-    len: usize,
-    config: *const RrsConfig,
-) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { init::<I16F16>(TAG_Q16, mem, len, config) }
-}
-
-/// Adds a reward to the statistics and takes one step of the alpha rule.
-///
-/// Returns [`RRS_OK`], [`RRS_ERR_NON_FINITE`] (nothing changed), [`RRS_ERR_NULL`],
-/// [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`].
-///
-/// # Safety
-/// `mem` is NULL, zero-filled ([`RRS_ERR_UNINIT`]) or initialized by `rrs_q16_init` (an
-/// aligned state of another number format also gives [`RRS_ERR_UNINIT`]), and no other call
-/// uses it at the same time.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_observe(mem: *mut c_void, reward: i32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { observe(TAG_Q16, mem, I16F16::from_bits(reward)) }
-}
-
-/// Shapes a reward with the current statistics and alpha into `*out`; changes nothing.
-///
-/// Returns [`RRS_OK`], [`RRS_ERR_EMPTY`] (no reward observed yet), [`RRS_ERR_NON_FINITE`],
-/// [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]; `*out` is written only on success.
-///
-/// # Safety
-/// `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_shape(mem: *const c_void, reward: i32, out: *mut i32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { shape(TAG_Q16, mem, I16F16::from_bits(reward), out, I16F16::to_bits) }
-}
-
-/// One stream step: observes the reward, then shapes it into `*out`.
-///
-/// Returns the codes of `rrs_q16_observe` and `rrs_q16_shape`; with `out` NULL nothing is
-/// observed.
-///
-/// # Safety
-/// `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_step(mem: *mut c_void, reward: i32, out: *mut i32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { step(TAG_Q16, mem, I16F16::from_bits(reward), out, I16F16::to_bits) }
-}
-
-/// Shapes `n` rewards in place with the current statistics and alpha.
-///
-/// Returns [`RRS_OK`], or with the array untouched [`RRS_ERR_EMPTY`], [`RRS_ERR_NON_FINITE`]
-/// (if any reward is), [`RRS_ERR_NULL`], [`RRS_ERR_ALIGN`] or [`RRS_ERR_UNINIT`]. `rewards` may
-/// be NULL when `n` is 0.
-///
-/// # Safety
-/// `mem` as for `rrs_q16_observe`; `rewards` is NULL or points to `n` writable values that do
-/// not overlap the state.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_shape_batch(
-    mem: *const c_void,
-    rewards: *mut i32,
-    n: usize,
-) -> i32 {
-    // SAFETY: forwarded contract; `i32` has the layout of `I16F16`.
-    unsafe { shape_batch::<I16F16>(TAG_Q16, mem, rewards.cast::<I16F16>(), n) }
-}
-
-/// The current alpha into `*out`.
-///
-/// # Safety
-/// `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_alpha(mem: *const c_void, out: *mut i32) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { query(TAG_Q16, mem, out, |s: &Shaper<I16F16>| s.alpha().to_bits()) }
-}
-
-/// The number of rewards observed into `*out`.
-///
-/// # Safety
-/// `mem` as for `rrs_q16_observe`; `out` is NULL or writable.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_count(mem: *const c_void, out: *mut u64) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { query(TAG_Q16, mem, out, count::<I16F16>) }
-}
-
-/// Forgets every reward and restarts the alpha rule; the configuration stays.
-///
-/// # Safety
-/// `mem` as for `rrs_q16_observe`.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn rrs_q16_reset(mem: *mut c_void) -> i32 {
-    // SAFETY: forwarded contract.
-    unsafe { reset::<I16F16>(TAG_Q16, mem) }
-}
-
-#[cfg(all(target_os = "none", feature = "panic-handler", not(test)))]
-#[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    // Unreachable: no code path of this crate panics. Halting beats undefined behaviour.
-    loop {
-        core::hint::spin_loop();
-    }
+    // SAFETY: non-NULL, and writable by the caller's contract (C pointers to structs are
+    // aligned).
+    unsafe { config.write(value) };
+    RRS_OK
 }
 
 #[cfg(test)]

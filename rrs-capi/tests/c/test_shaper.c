@@ -4,7 +4,8 @@
  * of the Rust code (docs/algorithm.md §2, §3, §4 and §6: all-time statistics, scale max_D
  * with the max_D <= 0 guard, f_alpha(x) = sigmoid(alpha x) softplus(alpha x) / alpha, the
  * adaptive alpha rule).
- * Also checks the error codes. Prints one line per check and "c: N passed, M failed".
+ * Also checks the error codes. Prints one line per check and "c: N passed, M failed", and a
+ * checksum of every shaped value's bits (FNV-1a), which must be the same on every target.
  *
  * Host:  gcc -std=c11 -Wall -Wextra -Werror -I include tests/c/test_shaper.c librrs_capi.a -lm
  * Cross: the same file with arm-none-eabi-gcc against the thumbv7em-none-eabihf library
@@ -179,6 +180,32 @@ static void test_errors(void) {
     check(rrs_q16_observe(state, 0) == RRS_ERR_UNINIT, "float state used as Q16.16: RRS_ERR_UNINIT");
     uint64_t n = 99;
     check(rrs_f32_count(state, &n) == RRS_OK && n == 0, "rejected rewards are not counted");
+
+    /* Issue 17: damaged state, batch arguments, non-finite results, the same rules for both formats. */
+    check(rrs_f32_observe(state, 2e38f) == RRS_OK, "2e38 alone is observed");
+    check(rrs_f32_observe(state, -2e38f) == RRS_ERR_RANGE, "-2e38 after 2e38: RRS_ERR_RANGE");
+    check(rrs_f32_shape(state, 1.0f, &y) == RRS_OK && isfinite(y), "the statistics stay finite");
+    float batch[2] = {1.0f, 2.0f};
+    check(rrs_f32_shape_batch(state, (float *)(void *)(state + 16), 2) == RRS_ERR_OVERLAP,
+          "a batch inside the state: RRS_ERR_OVERLAP");
+    check(rrs_f32_shape(state, 1.0f, (float *)(void *)(state + 8)) == RRS_ERR_OVERLAP,
+          "an output inside the state: RRS_ERR_OVERLAP");
+    check(rrs_f32_shape_batch(state, batch, SIZE_MAX) == RRS_ERR_SIZE, "n = SIZE_MAX: RRS_ERR_SIZE");
+    check(rrs_f32_shape_batch(state, batch, 2) == RRS_OK && isfinite(batch[0]), "a batch beside it is shaped");
+    state[20] ^= 1;
+    check(rrs_f32_observe(state, 1.0f) == RRS_ERR_CORRUPT, "a flipped configuration bit: RRS_ERR_CORRUPT");
+    check(rrs_f32_reset(state) == RRS_ERR_CORRUPT, "a damaged state is not reset");
+    state[20] ^= 1;
+    check(rrs_f32_reset(state) == RRS_OK, "the restored state is usable");
+    rrs_config_default(&c);
+    c.alpha_mode = RRS_ALPHA_FIXED;
+    c.alpha = 1e-40f;
+    check(rrs_f32_init(state, sizeof state, &c) == RRS_ERR_CONFIG && rrs_q16_init(state, sizeof state, &c) == RRS_ERR_CONFIG,
+          "alpha 1e-40: RRS_ERR_CONFIG in both formats");
+    rrs_config_default(&c);
+    c.eps = INFINITY;
+    check(rrs_f32_init(state, sizeof state, &c) == RRS_ERR_CONFIG && rrs_q16_init(state, sizeof state, &c) == RRS_ERR_CONFIG,
+          "eps +inf: RRS_ERR_CONFIG in both formats");
 }
 
 int main(void) {

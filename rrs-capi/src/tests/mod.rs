@@ -1,20 +1,34 @@
-//! Rust-side tests of the C API: layout, error codes, and agreement with rrs-core.
+//! Rust-side tests of the C API: layout, error codes, and agreement with rrs-core (here);
+//! damaged state memory, batch arguments, non-finite results and arbitrary inputs (submodules).
+
+mod batch;
+mod finite;
+mod fuzz;
+mod state;
+
+use core::ffi::c_void;
+use core::mem::size_of;
+
+use rrs_core::fixed::types::I16F16;
+use rrs_core::{Config, Shaper};
 
 use super::*;
+use crate::state::Slot;
 
-/// State memory as C would declare it.
+/// State memory as C would declare it (and room after it, for the overlap tests).
 #[repr(C, align(16))]
-struct Mem([u8; RRS_STATE_SIZE]);
+#[derive(Clone)]
+pub(crate) struct Mem(pub [u8; 2 * RRS_STATE_SIZE]);
 
-fn mem() -> Mem {
-    Mem([0; RRS_STATE_SIZE])
+pub(crate) fn mem() -> Mem {
+    Mem([0; 2 * RRS_STATE_SIZE])
 }
 
-fn ptr(m: &mut Mem) -> *mut c_void {
+pub(crate) fn ptr(m: &mut Mem) -> *mut c_void {
     m.0.as_mut_ptr().cast()
 }
 
-fn default_config() -> RrsConfig {
+pub(crate) fn default_config() -> RrsConfig {
     let mut c = RrsConfig {
         scale: 9,
         alpha_mode: 9,
