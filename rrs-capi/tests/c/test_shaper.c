@@ -23,6 +23,12 @@
 
 static int passed, failed;
 
+/* FNV-1a over the bits of every shaped value: equal on every target that computes the same. */
+static uint32_t shaped_hash = 2166136261u;
+static void hash_bits(uint32_t w) {
+    for (int i = 0; i < 4; i++) shaped_hash = (shaped_hash ^ ((w >> (8 * i)) & 0xffu)) * 16777619u;
+}
+
 static void check(int ok, const char *what) {
     if (ok) {
         passed++;
@@ -105,6 +111,9 @@ static void test_float(unsigned activation, const char *name) {
         float y;
         double want = ref_step(&ref, (double)r);
         if (rrs_f32_step(state, r, &y) != RRS_OK) { ok = 0; break; }
+        uint32_t bits;
+        memcpy(&bits, &y, sizeof bits);
+        hash_bits(bits);
         double err = fabs((double)y - want);
         if (err > max_err) max_err = err;
         /* f32 rounding of statistics and activation: well below 1e-5 on this stream. */
@@ -137,6 +146,7 @@ static void test_q16(void) {
         int32_t y;
         double want = ref_step(&ref, r / 65536.0);
         if (rrs_q16_step(state, r, &y) != RRS_OK) { ok = 0; break; }
+        hash_bits((uint32_t)y);
         double err = fabs(y / 65536.0 - want);
         if (err > max_err) max_err = err;
         /* One LSB of statistics and a 2-LSB activation, propagated: 8 LSB covers it. */
@@ -213,6 +223,7 @@ int main(void) {
     test_float(RRS_ACTIVATION_RATIONAL, "f32 rational");
     test_q16();
     test_errors();
+    printf("c: shaped values checksum %08lx\n", (unsigned long)shaped_hash);
     printf("c: %d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
 }
