@@ -7,7 +7,11 @@
 //! * Two number formats: `float` (`rrs_f32_*`) and Q16.16 fixed point in an `int32_t`
 //!   (`rrs_q16_*`, rrs-core's `I16F16`: the choice for cores without an FPU).
 //!
-//! The header `include/rrs.h` is generated from this file by cbindgen; the test
+//! * No bit pattern of the state memory is undefined behaviour: every call checks the state's
+//!   tag, layout word, checksum and configuration before use (see `state`, and the README's
+//!   Reliability section).
+//!
+//! The header `include/rrs.h` is generated from this crate by cbindgen; the test
 //! `tests/header.rs` fails when it is stale.
 #![cfg_attr(not(test), no_std)]
 

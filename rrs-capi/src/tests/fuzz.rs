@@ -232,8 +232,13 @@ fn run<T: Format>(start: &(Option<RrsConfig>, Vec<(usize, u8)>, [u8; 16]), ops: 
     }
 }
 
+/// 1500 cases, or `PROPTEST_CASES` for a long run.
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(1500)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1500, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_state_and_calls_f32(s in start(), ops in prop::collection::vec(op(), 1..24)) {
