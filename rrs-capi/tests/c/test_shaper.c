@@ -4,7 +4,8 @@
  * of the Rust code (docs/algorithm.md §2, §3, §4 and §6: all-time statistics, scale max_D
  * with the max_D <= 0 guard, f_alpha(x) = sigmoid(alpha x) softplus(alpha x) / alpha, the
  * adaptive alpha rule).
- * Also checks the error codes. Prints one line per check and "c: N passed, M failed".
+ * Also checks the error codes. Prints one line per check and "c: N passed, M failed", and a
+ * checksum of every shaped value's bits (FNV-1a), which must be the same on every target.
  *
  * Host:  gcc -std=c11 -Wall -Wextra -Werror -I include tests/c/test_shaper.c librrs_capi.a -lm
  * Cross: the same file with arm-none-eabi-gcc against the thumbv7em-none-eabihf library
@@ -21,6 +22,12 @@
 #define WINDOW 50
 
 static int passed, failed;
+
+/* FNV-1a over the bits of every shaped value: equal on every target that computes the same. */
+static uint32_t shaped_hash = 2166136261u;
+static void hash_bits(uint32_t w) {
+    for (int i = 0; i < 4; i++) shaped_hash = (shaped_hash ^ ((w >> (8 * i)) & 0xffu)) * 16777619u;
+}
 
 static void check(int ok, const char *what) {
     if (ok) {
@@ -104,6 +111,9 @@ static void test_float(unsigned activation, const char *name) {
         float y;
         double want = ref_step(&ref, (double)r);
         if (rrs_f32_step(state, r, &y) != RRS_OK) { ok = 0; break; }
+        uint32_t bits;
+        memcpy(&bits, &y, sizeof bits);
+        hash_bits(bits);
         double err = fabs((double)y - want);
         if (err > max_err) max_err = err;
         /* f32 rounding of statistics and activation: well below 1e-5 on this stream. */
@@ -136,6 +146,7 @@ static void test_q16(void) {
         int32_t y;
         double want = ref_step(&ref, r / 65536.0);
         if (rrs_q16_step(state, r, &y) != RRS_OK) { ok = 0; break; }
+        hash_bits((uint32_t)y);
         double err = fabs(y / 65536.0 - want);
         if (err > max_err) max_err = err;
         /* One LSB of statistics and a 2-LSB activation, propagated: 8 LSB covers it. */
@@ -179,6 +190,32 @@ static void test_errors(void) {
     check(rrs_q16_observe(state, 0) == RRS_ERR_UNINIT, "float state used as Q16.16: RRS_ERR_UNINIT");
     uint64_t n = 99;
     check(rrs_f32_count(state, &n) == RRS_OK && n == 0, "rejected rewards are not counted");
+
+    /* Issue 17: damaged state, batch arguments, non-finite results, the same rules for both formats. */
+    check(rrs_f32_observe(state, 2e38f) == RRS_OK, "2e38 alone is observed");
+    check(rrs_f32_observe(state, -2e38f) == RRS_ERR_RANGE, "-2e38 after 2e38: RRS_ERR_RANGE");
+    check(rrs_f32_shape(state, 1.0f, &y) == RRS_OK && isfinite(y), "the statistics stay finite");
+    float batch[2] = {1.0f, 2.0f};
+    check(rrs_f32_shape_batch(state, (float *)(void *)(state + 16), 2) == RRS_ERR_OVERLAP,
+          "a batch inside the state: RRS_ERR_OVERLAP");
+    check(rrs_f32_shape(state, 1.0f, (float *)(void *)(state + 8)) == RRS_ERR_OVERLAP,
+          "an output inside the state: RRS_ERR_OVERLAP");
+    check(rrs_f32_shape_batch(state, batch, SIZE_MAX) == RRS_ERR_SIZE, "n = SIZE_MAX: RRS_ERR_SIZE");
+    check(rrs_f32_shape_batch(state, batch, 2) == RRS_OK && isfinite(batch[0]), "a batch beside it is shaped");
+    state[20] ^= 1;
+    check(rrs_f32_observe(state, 1.0f) == RRS_ERR_CORRUPT, "a flipped configuration bit: RRS_ERR_CORRUPT");
+    check(rrs_f32_reset(state) == RRS_ERR_CORRUPT, "a damaged state is not reset");
+    state[20] ^= 1;
+    check(rrs_f32_reset(state) == RRS_OK, "the restored state is usable");
+    rrs_config_default(&c);
+    c.alpha_mode = RRS_ALPHA_FIXED;
+    c.alpha = 1e-40f;
+    check(rrs_f32_init(state, sizeof state, &c) == RRS_ERR_CONFIG && rrs_q16_init(state, sizeof state, &c) == RRS_ERR_CONFIG,
+          "alpha 1e-40: RRS_ERR_CONFIG in both formats");
+    rrs_config_default(&c);
+    c.eps = INFINITY;
+    check(rrs_f32_init(state, sizeof state, &c) == RRS_ERR_CONFIG && rrs_q16_init(state, sizeof state, &c) == RRS_ERR_CONFIG,
+          "eps +inf: RRS_ERR_CONFIG in both formats");
 }
 
 int main(void) {
@@ -186,6 +223,7 @@ int main(void) {
     test_float(RRS_ACTIVATION_RATIONAL, "f32 rational");
     test_q16();
     test_errors();
+    printf("c: shaped values checksum %08lx\n", (unsigned long)shaped_hash);
     printf("c: %d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
 }
