@@ -51,6 +51,7 @@ fn error_code(e: Error) -> i32 {
     match e {
         Error::NonFinite => RRS_ERR_NON_FINITE,
         Error::Empty => RRS_ERR_EMPTY,
+        Error::OutOfRange => RRS_ERR_RANGE,
         // The configuration and alpha were checked on load: only a damaged state gets here.
         _ => RRS_ERR_CORRUPT,
     }

@@ -10,6 +10,13 @@ pub enum Error {
     NonFinite,
     /// Shaping needs statistics, and none have been observed yet.
     Empty,
+    /// A finite reward that would take the float statistics' sums beyond the type's range
+    /// (their mean or standard deviation could no longer be represented): rejected, and no
+    /// state changed. Running statistics refuse exactly the rewards whose sums would overflow;
+    /// a window of `N` refuses `|r| > sqrt(MAX / (8 N))` (`f32`, `N = 1024`: `2.0e17`), which
+    /// keeps every partial sum and merge of its block scheme finite. Fixed point never:
+    /// its sums are exact and its results saturate (see the crate README).
+    OutOfRange,
     /// The configuration is invalid.
     InvalidConfig(ConfigError),
 }
@@ -58,6 +65,7 @@ impl Error {
         match self {
             Self::NonFinite => "reward is NaN or infinite",
             Self::Empty => "no reward statistics yet: observe a reward before shaping",
+            Self::OutOfRange => "reward too large for the statistics' float range",
             Self::InvalidConfig(_) => "invalid configuration",
         }
     }

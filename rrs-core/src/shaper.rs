@@ -247,7 +247,8 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// Adds a reward to the statistics and takes one step of the alpha rule.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for NaN or an infinity: nothing changes.
+    /// [`Error::NonFinite`] for NaN or an infinity, [`Error::OutOfRange`] for a float reward too
+    /// large for the statistics' sums: nothing changes.
     #[inline]
     pub fn observe(&mut self, r: T) -> Result<(), Error> {
         self.observe_summary(r).map(|_| ())
@@ -299,7 +300,7 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// One stream step: observe `r`, then shape it.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for NaN or an infinity: nothing changes.
+    /// As [`observe`](Self::observe): nothing changes.
     #[inline]
     pub fn step(&mut self, r: T) -> Result<T, Error> {
         let stats = self.observe_summary(r)?;

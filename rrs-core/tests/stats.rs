@@ -451,3 +451,94 @@ proptest! {
         same(&narrow_b, &wide_b)?;
     }
 }
+
+/// Issue 17 (found through the C API): `f32` rewards `2e38, -2e38` made the running sum of
+/// squared deviations infinite, and the statistics then reported a std of 0 as if nothing were
+/// wrong. A reward whose sums would overflow is now refused with `Error::OutOfRange`, nothing
+/// changes, and every accepted prefix still matches its exact statistics.
+#[test]
+fn float_statistics_refuse_rewards_that_would_overflow() {
+    let mut s = RunningStats::<f32>::new();
+    s.push(2e38).unwrap();
+    let before = s;
+    assert_eq!(s.push(-2e38), Err(Error::OutOfRange));
+    assert_eq!(s, before);
+    // {2e38, 1} has a sum of squared deviations of about 2e76: refused too.
+    assert_eq!(s.push(1.0), Err(Error::OutOfRange));
+    assert_eq!(s.summary().unwrap().std, 0.0);
+    assert_eq!(s.summary().unwrap().count, 1);
+
+    // Streams of huge rewards of both signs, per type: each push is accepted with finite
+    // statistics that match the exact ones of the accepted rewards, or refused and changes
+    // nothing.
+    fn huge<T: Real + ExactValue>(top: f64) -> (usize, usize) {
+        let mut draws = streams::Draws::new(17);
+        let mut s = RunningStats::<T>::new();
+        let mut exact = ExactSums::default();
+        let mut accepted: Vec<T> = Vec::new();
+        let (mut ok, mut refused) = (0, 0);
+        for _ in 0..2000 {
+            let magnitude = top.powf(draws.uniform());
+            let x = T::from_f64(if draws.uniform() < 0.5 { -magnitude } else { magnitude });
+            let before = s;
+            match s.push(x) {
+                Ok(()) => {
+                    ok += 1;
+                    accepted.push(x);
+                    exact.push(x);
+                    let summary = s.summary().unwrap();
+                    assert!(summary.mean.is_finite() && summary.std.is_finite(), "{summary:?}");
+                    check_summary(&summary, &exact, &accepted).unwrap();
+                }
+                Err(e) => {
+                    assert_eq!(e, Error::OutOfRange, "{} {x:?}", T::NAME);
+                    assert_eq!(s, before, "{}: a refused reward changed the statistics", T::NAME);
+                    refused += 1;
+                }
+            }
+        }
+        (ok, refused)
+    }
+    // Tops around the square root of each type's range, where sums of squares overflow after
+    // some hundreds of rewards or at once.
+    for (name, (ok, refused)) in [
+        ("f32 to 1e18", huge::<f32>(1e18)),
+        ("f32 to 1e19", huge::<f32>(1e19)),
+        ("f32 to 3e38", huge::<f32>(3e38)),
+        ("f64 to 1e153", huge::<f64>(1e153)),
+        ("f64 to 1e308", huge::<f64>(1e308)),
+    ] {
+        println!("{name}: {ok} accepted, {refused} refused");
+        assert!(ok > 0, "{name}");
+    }
+    let (ok, refused) = huge::<f32>(1e19);
+    assert!(ok > 100 && refused > 100, "f32 to 1e19: {ok} accepted, {refused} refused");
+}
+
+/// A float window takes `|r| <= sqrt(MAX / (8 N))` and refuses larger rewards with
+/// `Error::OutOfRange`, unchanged; at that bound, rewards of alternating sign over several
+/// laps (the block scheme's suffixes and merges at their largest) keep every statistic finite
+/// and exact to the usual tolerance.
+#[test]
+fn float_window_refuses_rewards_beyond_its_range() {
+    const N: usize = 16;
+    let bound = (f64::from(f32::MAX) / (8 * N) as f64).sqrt();
+    let inside = (bound * (1.0 - 1e-6)) as f32;
+    let outside = (bound * (1.0 + 1e-6)) as f32;
+    let mut w = WindowStats::<f32, N>::new();
+    let mut exact = ExactWindow::new(N);
+    let mut xs = Vec::new();
+    for i in 0..5 * N + 3 {
+        let x = if i % 2 == 0 { inside } else { -inside } * if i % 7 == 0 { 0.5 } else { 1.0 };
+        w.push(x).unwrap();
+        exact.push(x);
+        xs.push(x);
+        let s = w.summary().unwrap();
+        assert!(s.mean.is_finite() && s.std.is_finite(), "{s:?}");
+        check_summary(&s, &exact.sums, &xs[xs.len().saturating_sub(N)..]).unwrap();
+        let before = w.summary();
+        assert_eq!(w.push(outside), Err(Error::OutOfRange));
+        assert_eq!(w.push(-outside), Err(Error::OutOfRange));
+        assert_eq!(w.summary(), before);
+    }
+}

@@ -4,7 +4,8 @@
 //! * [`RunningStats`]: every reward observed, in constant memory.
 //! * [`WindowStats`]: exactly the last `N` rewards, in constant memory.
 //!
-//! Both reject NaN and infinite rewards with [`Error::NonFinite`] and then change nothing.
+//! Both reject NaN and infinite rewards with [`Error::NonFinite`], and float rewards too large
+//! for their sums with [`Error::OutOfRange`], and then change nothing.
 
 pub mod moments;
 mod running;
@@ -37,7 +38,8 @@ pub trait Statistics<T: Real> {
     /// Adds a reward.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for NaN or an infinity; the statistics are then unchanged.
+    /// [`Error::NonFinite`] for NaN or an infinity, [`Error::OutOfRange`] for a float reward
+    /// whose sums would overflow; the statistics are then unchanged.
     fn push(&mut self, x: T) -> Result<(), Error>;
     /// Number of rewards in the population.
     fn count(&self) -> u64;

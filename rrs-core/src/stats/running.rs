@@ -75,7 +75,13 @@ impl<T: Real> Statistics<T> for RunningStats<T> {
         if !x.is_finite() {
             return Err(Error::NonFinite);
         }
-        self.moments.push(x);
+        // On a copy: a reward whose sums would overflow changes nothing.
+        let mut moments = self.moments;
+        moments.push(x);
+        if !moments.is_finite() {
+            return Err(Error::OutOfRange);
+        }
+        self.moments = moments;
         self.min = self.min.min(x);
         self.max = self.max.max(x);
         Ok(())

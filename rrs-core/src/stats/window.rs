@@ -141,6 +141,9 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
         if !x.is_finite() {
             return Err(Error::NonFinite);
         }
+        if !<T::Moments as Moments<T>>::window_accepts(x, N) {
+            return Err(Error::OutOfRange);
+        }
         // Once full, the oldest reward is overwritten by the new one.
         let evicted = if self.ring.is_full() { self.ring.oldest().copied() } else { None };
         self.ring.write(x);

@@ -25,8 +25,9 @@ use crate::stats::sum::{CompensatedSum, Sum};
 ///   rewards stay within `10^-7`).
 ///
 /// 32 bytes for `f32`, 48 for `f64`. Sums must stay finite: for `f32`, `n |x| < 3.4e38` and
-/// `n x^2 < 3.4e38` (for example `|x| < 1.8e14` at `n = 10^9`); beyond, mean or standard
-/// deviation become infinite.
+/// `n x^2 < 3.4e38` (for example `|x| < 1.8e14` at `n = 10^9`); the statistics refuse a reward
+/// that would make them infinite ([`is_finite`](Moments::is_finite) on the updated copy;
+/// [`Error::OutOfRange`](crate::Error::OutOfRange)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Welford<T> {
@@ -128,6 +129,18 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
     #[inline]
     fn std(&self) -> T {
         Float::sqrt(self.variance())
+    }
+
+    #[inline]
+    fn is_finite(&self) -> bool {
+        // inf - inf is NaN: value() is finite only if both parts are.
+        Real::is_finite(self.sum.value()) && Real::is_finite(self.m2.value())
+    }
+
+    #[inline]
+    fn window_accepts(x: T, capacity: usize) -> bool {
+        // Constant-folded bound; x * x is infinite for |x| beyond sqrt(MAX), and refused.
+        x * x <= T::MAX / T::from_count(8 * capacity as u64)
     }
 
     #[inline]

@@ -64,6 +64,19 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
         false
     }
 
+    /// Whether the sums are finite (floats; always in fixed point, whose sums are exact).
+    #[inline]
+    fn is_finite(&self) -> bool {
+        true
+    }
+    /// Whether a window of `capacity` rewards takes `x`: floats `x^2 <= MAX / (8 capacity)`,
+    /// so that every sum, suffix and merge of the window stays finite (a lap's sum of squared
+    /// deviations is below `capacity (2 max|x|)^2 <= MAX / 2`); fixed point every value.
+    #[inline]
+    fn window_accepts(_x: T, _capacity: usize) -> bool {
+        true
+    }
+
     /// A window step: `x` enters and, once the window is full, `evicted` leaves. Exact sums
     /// remove `evicted`; floats add `x` to the current lap's accumulator (the evicted reward is
     /// simply no longer part of the suffix that [`window_mean_std`](Self::window_mean_std)
