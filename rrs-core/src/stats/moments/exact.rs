@@ -66,13 +66,6 @@ impl<T: Fixed> ExactMoments<T> {
         self.set_q(self.q().wrapping_sub(Self::square(x)));
     }
 
-    /// Replaces a sample that was pushed before by a new one: `pop(old)` then `push(new)`.
-    #[inline]
-    pub fn replace(&mut self, old: T, new: T) {
-        self.pop(old);
-        self.push(new);
-    }
-
     /// `floor(variance)` in raw units squared (`2^-2F`), exact.
     ///
     /// With `S = n m + r` (`0 <= r < n`), `D = Q - n m^2 - 2 m r = sum((x - m)^2)` is exact in
@@ -214,14 +207,6 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
         }
     }
 
-    fn of_slice(xs: &[T]) -> Self {
-        let mut acc = Self::EMPTY;
-        for &x in xs {
-            acc.push(x);
-        }
-        acc
-    }
-
     #[inline]
     fn mean(&self) -> T {
         if self.n == 0 {
@@ -257,21 +242,7 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
         self.n == u64::MAX
     }
 
-    #[inline]
-    fn window_step(&mut self, evicted: Option<T>, x: T) {
-        match evicted {
-            Some(old) => self.replace(old, x),
-            None => self.push(x),
-        }
-    }
-
-    #[inline]
-    fn window_end_lap(&mut self, _ring: &[T], _suffix: &mut [()]) {}
-
-    #[inline]
-    fn window_mean_std(&self, _suffix: &(), _count: u64) -> (T, T) {
-        self.mean_std()
-    }
+    window_by_exact_removal!(T);
 }
 
 #[cfg(test)]

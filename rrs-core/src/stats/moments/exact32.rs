@@ -46,13 +46,6 @@ impl ExactMoments32 {
         self.set_sum_sq(self.sum_sq().wrapping_sub(u128::from(u64::from(a) * u64::from(a))));
     }
 
-    /// Replaces a sample that was pushed before by a new one: `pop(old)` then `push(new)`.
-    #[inline]
-    pub fn replace(&mut self, old: I16F16, new: I16F16) {
-        self.pop(old);
-        self.push(new);
-    }
-
     /// `Q` as a 128-bit value (only added, subtracted and compared: no wide multiplication).
     #[inline]
     fn sum_sq(&self) -> u128 {
@@ -155,14 +148,6 @@ impl Moments<I16F16> for ExactMoments32 {
         }
     }
 
-    fn of_slice(xs: &[I16F16]) -> Self {
-        let mut acc = Self::EMPTY;
-        for &x in xs {
-            acc.push(x);
-        }
-        acc
-    }
-
     #[inline]
     fn mean(&self) -> I16F16 {
         if self.n == 0 {
@@ -204,21 +189,7 @@ impl Moments<I16F16> for ExactMoments32 {
         self.n == Self::MAX_COUNT
     }
 
-    #[inline]
-    fn window_step(&mut self, evicted: Option<I16F16>, x: I16F16) {
-        match evicted {
-            Some(old) => self.replace(old, x),
-            None => self.push(x),
-        }
-    }
-
-    #[inline]
-    fn window_end_lap(&mut self, _ring: &[I16F16], _suffix: &mut [()]) {}
-
-    #[inline]
-    fn window_mean_std(&self, _suffix: &(), _count: u64) -> (I16F16, I16F16) {
-        self.mean_std()
-    }
+    window_by_exact_removal!(I16F16);
 }
 
 #[cfg(test)]

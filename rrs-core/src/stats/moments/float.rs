@@ -105,14 +105,6 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
         self.mean = self.sum.value() / nt;
     }
 
-    fn of_slice(xs: &[T]) -> Self {
-        let mut acc = Self::EMPTY;
-        for &x in xs {
-            acc.push(x);
-        }
-        acc
-    }
-
     #[inline]
     fn mean(&self) -> T {
         self.mean

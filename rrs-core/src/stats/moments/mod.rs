@@ -13,6 +13,29 @@
 //! the moments of the part of the last lap still in the window, computed when that lap ended,
 //! with those of the current lap.
 
+/// The window methods of an accumulator with exact removal (`pop`): a step removes the evicted
+/// reward and adds the new one; there is no lap state. For the impls of `Moments<$t>`.
+#[cfg(feature = "fixed")]
+macro_rules! window_by_exact_removal {
+    ($t:ty) => {
+        #[inline]
+        fn window_step(&mut self, evicted: Option<$t>, x: $t) {
+            if let Some(old) = evicted {
+                self.pop(old);
+            }
+            self.push(x);
+        }
+
+        #[inline]
+        fn window_end_lap(&mut self, _ring: &[$t], _suffix: &mut [()]) {}
+
+        #[inline]
+        fn window_mean_std(&self, _suffix: &(), _count: u64) -> ($t, $t) {
+            self.mean_std()
+        }
+    };
+}
+
 #[cfg(feature = "fixed")]
 mod exact;
 #[cfg(feature = "fixed")]
@@ -44,7 +67,17 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
     /// Adds all samples of `other`.
     fn merge(&mut self, other: &Self);
     /// The accumulator of exactly these samples.
-    fn of_slice(xs: &[T]) -> Self;
+    #[inline]
+    fn of_slice(xs: &[T]) -> Self
+    where
+        T: Copy,
+    {
+        let mut acc = Self::EMPTY;
+        for &x in xs {
+            acc.push(x);
+        }
+        acc
+    }
     /// Arithmetic mean.
     fn mean(&self) -> T;
     /// Population variance.
