@@ -178,14 +178,17 @@ impl Sac {
         let out_next = self.actor.forward(&mut s.actor_next, &batch.next_obs, b);
         s.next.draw(out_next, ad, &mut self.rng);
         concat(&batch.next_obs, &s.next.action, od, ad, &mut s.sa_next);
-        let [t0, t1] = &mut s.critic_target;
-        let q0 = self.critic_targets[0].forward(t0, &s.sa_next, b);
-        let q1 = self.critic_targets[1].forward(t1, &s.sa_next, b);
-        s.target.clear();
-        for i in 0..b {
-            let v = q0[i].min(q1[i]) - alpha * s.next.logp[i];
-            s.target.push(rewards[i] + h.gamma * batch.not_done[i] * v);
-        }
+        let logp = &s.next.logp;
+        super::steps::twin_target(
+            &self.critic_targets,
+            &mut s.critic_target,
+            &s.sa_next,
+            &rewards[..b],
+            &batch.not_done,
+            h.gamma,
+            |i| alpha * logp[i],
+            &mut s.target,
+        );
 
         // Critics: half the sum of the two mean squared errors.
         concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);

@@ -1,8 +1,34 @@
-//! The gradient steps the learners share: a critic's regression onto its target (TD3, SAC,
-//! DDPG) and the deterministic policy step through a critic (TD3, DDPG). Each is one Adam step
-//! with reusable buffers.
+//! The gradient steps the learners share: the clipped double-Q target (TD3, SAC), a critic's
+//! regression onto its target (TD3, SAC, DDPG) and the deterministic policy step through a
+//! critic (TD3, DDPG). Each step is one Adam step with reusable buffers.
 use super::concat;
 use crate::nn::{Adam, Cache, Mlp};
+
+/// The clipped double-Q bootstrap target of every row into `out`:
+/// `y_i = r_i + gamma * not_done_i * (min(Q'_0, Q'_1)(sa_next_i) - soft(i))`, with the two
+/// target critics' forward passes cached in `caches`; `soft` is SAC's entropy term
+/// `alpha * log pi(a'|s')`, and 0 for TD3 (`v - 0.0` is `v`, bit for bit).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn twin_target(
+    targets: &[Mlp; 2],
+    caches: &mut [Cache; 2],
+    sa_next: &[f32],
+    rewards: &[f32],
+    not_done: &[f32],
+    gamma: f32,
+    soft: impl Fn(usize) -> f32,
+    out: &mut Vec<f32>,
+) {
+    let b = rewards.len();
+    let [c0, c1] = caches;
+    let q0 = targets[0].forward(c0, sa_next, b);
+    let q1 = targets[1].forward(c1, sa_next, b);
+    out.clear();
+    for i in 0..b {
+        let v = q0[i].min(q1[i]) - soft(i);
+        out.push(rewards[i] + gamma * not_done[i] * v);
+    }
+}
 
 /// Buffers of [`critic_step`].
 #[derive(Debug, Clone, Default)]

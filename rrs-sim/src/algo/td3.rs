@@ -99,13 +99,16 @@ impl Td3 {
             s.next_action.push((a + noise).clamp(-1.0, 1.0));
         }
         concat(&batch.next_obs, &s.next_action, od, ad, &mut s.sa_next);
-        let [t0, t1] = &mut s.critic_target;
-        let q0 = self.critic_targets[0].forward(t0, &s.sa_next, b);
-        let q1 = self.critic_targets[1].forward(t1, &s.sa_next, b);
-        s.target.clear();
-        for i in 0..b {
-            s.target.push(rewards[i] + h.gamma * batch.not_done[i] * q0[i].min(q1[i]));
-        }
+        super::steps::twin_target(
+            &self.critic_targets,
+            &mut s.critic_target,
+            &s.sa_next,
+            &rewards[..b],
+            &batch.not_done,
+            h.gamma,
+            |_| 0.0,
+            &mut s.target,
+        );
 
         // Critics: sum of the two mean squared errors.
         concat(&batch.obs, &batch.actions, od, ad, &mut s.sa);
