@@ -20,9 +20,22 @@
 
 use core::panic::PanicInfo;
 
-use cortex_m_semihosting::debug;
+// The runtime (reset handler, `entry`) and semihosting of the architecture: cortex-m-rt and
+// cortex-m-semihosting on Arm, riscv-rt and riscv-semihosting (the same API) on RISC-V.
+#[cfg(target_arch = "arm")]
+pub use cortex_m_rt::entry;
+#[cfg(target_arch = "arm")]
+pub use cortex_m_semihosting::{self as semihosting, hprintln};
+#[cfg(target_arch = "riscv32")]
+use riscv as _;
+#[cfg(target_arch = "riscv32")]
+pub use riscv_rt::entry;
+#[cfg(target_arch = "riscv32")]
+pub use riscv_semihosting::{self as semihosting, hprintln}; // its critical-section implementation (single hart)
+
 use rrs_core::Real;
 use rrs_core::fixed::types::{I16F16, I32F32};
+use semihosting::debug;
 
 /// First word of every case header: "RRS1".
 pub const MAGIC: u32 = u32::from_le_bytes(*b"RRS1");
@@ -86,7 +99,7 @@ impl HostFile {
         }
         // SAFETY: SYS_OPEN reads `len + 1` bytes from `path`, which is a live slice of that
         // length, and writes no guest memory.
-        let handle = unsafe { cortex_m_semihosting::syscall!(OPEN, path.as_ptr(), mode, len) };
+        let handle = unsafe { semihosting::syscall!(OPEN, path.as_ptr(), mode, len) };
         (handle != usize::MAX).then_some(Self(handle))
     }
 
@@ -104,8 +117,7 @@ impl HostFile {
     pub fn read(&mut self, buf: &mut [u8]) -> usize {
         // SAFETY: SYS_READ writes at most `buf.len()` bytes into `buf`, a live exclusive
         // slice; it returns the number of bytes *not* read.
-        let not_read =
-            unsafe { cortex_m_semihosting::syscall!(READ, self.0, buf.as_mut_ptr(), buf.len()) };
+        let not_read = unsafe { semihosting::syscall!(READ, self.0, buf.as_mut_ptr(), buf.len()) };
         buf.len().saturating_sub(not_read)
     }
 
@@ -126,8 +138,7 @@ impl HostFile {
     pub fn write_all(&mut self, buf: &[u8]) -> bool {
         // SAFETY: SYS_WRITE reads `buf.len()` bytes from `buf`, a live slice; it returns the
         // number of bytes *not* written.
-        let not_written =
-            unsafe { cortex_m_semihosting::syscall!(WRITE, self.0, buf.as_ptr(), buf.len()) };
+        let not_written = unsafe { semihosting::syscall!(WRITE, self.0, buf.as_ptr(), buf.len()) };
         not_written == 0
     }
 }
@@ -136,7 +147,7 @@ impl Drop for HostFile {
     fn drop(&mut self) {
         // SAFETY: SYS_CLOSE takes the handle that SYS_OPEN returned and touches no guest memory.
         unsafe {
-            cortex_m_semihosting::syscall!(CLOSE, self.0);
+            semihosting::syscall!(CLOSE, self.0);
         }
     }
 }
@@ -146,7 +157,7 @@ pub fn exit(pass: bool) -> ! {
     debug::exit(if pass { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
     // Only reached without a debugger or semihosting host.
     loop {
-        cortex_m::asm::nop();
+        core::hint::spin_loop();
     }
 }
 

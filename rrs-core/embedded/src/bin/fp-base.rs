@@ -7,8 +7,7 @@
 
 use core::hint::black_box;
 
-use cortex_m_rt::entry;
-use rrs_embedded::{FOOTPRINT_STEPS, exit, lcg};
+use rrs_embedded::{FOOTPRINT_STEPS, entry, exit, lcg};
 
 /// Stands in for the shaper: returns the reward unchanged.
 #[inline(never)]

@@ -7,9 +7,8 @@
 
 use core::hint::black_box;
 
-use cortex_m_rt::entry;
 use rrs_core::{Activation, Config, Shaper};
-use rrs_embedded::{FOOTPRINT_STEPS, exit, lcg};
+use rrs_embedded::{FOOTPRINT_STEPS, entry, exit, lcg};
 
 /// The shaper's type here.
 type Rrs = Shaper<f32>;

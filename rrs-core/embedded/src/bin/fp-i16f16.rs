@@ -7,10 +7,9 @@
 
 use core::hint::black_box;
 
-use cortex_m_rt::entry;
 use rrs_core::fixed::types::I16F16;
 use rrs_core::{Config, Shaper};
-use rrs_embedded::{FOOTPRINT_STEPS, exit, lcg};
+use rrs_embedded::{FOOTPRINT_STEPS, entry, exit, lcg};
 
 /// The shaper's type here.
 type Rrs = Shaper<I16F16>;

@@ -5,10 +5,11 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::entry;
 use rrs_core::fixed::types::{I16F16, I32F32};
 use rrs_core::{Activation, Config, RunningStats, Scale, Shaper, Statistics, WindowStats};
-use rrs_embedded::{HostFile, MAGIC, Raw, STATUS_ERROR, STATUS_OK, STATUS_OUT_OF_RANGE, exit};
+use rrs_embedded::{
+    HostFile, MAGIC, Raw, STATUS_ERROR, STATUS_OK, STATUS_OUT_OF_RANGE, entry, exit,
+};
 
 /// Capacity of the windowed statistics under test (`stats = 1`).
 const WINDOW: usize = 32;

@@ -5,11 +5,9 @@
 
 use core::mem::size_of;
 
-use cortex_m_rt::entry;
-use cortex_m_semihosting::hprintln;
 use rrs_core::fixed::types::{I16F16, I32F32};
 use rrs_core::{RunningStats, Shaper, State};
-use rrs_embedded::exit;
+use rrs_embedded::{entry, exit, hprintln};
 
 #[entry]
 fn main() -> ! {
