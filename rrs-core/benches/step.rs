@@ -15,6 +15,11 @@ use std::hint::black_box;
 use std::time::Instant;
 
 const STREAM: usize = 4096;
+/// Whether the `MB` filter leaves this variant out.
+fn skipped(name: &str) -> bool {
+    std::env::var("MB").is_ok_and(|f| !name.contains(&f))
+}
+
 fn rewards() -> Vec<f64> {
     let mut state = 42u64;
     (0..STREAM)
@@ -29,10 +34,8 @@ fn one<T: Real, S: Statistics<T> + Default + Clone>(
     activation: Activation,
     reps: usize,
 ) {
-    if let Ok(f) = std::env::var("MB") {
-        if !name.contains(&f) {
-            return;
-        }
+    if skipped(name) {
+        return;
     }
     let rs: Vec<T> = rewards().into_iter().map(T::from_f64).collect();
     let config =
@@ -55,10 +58,8 @@ fn one<T: Real, S: Statistics<T> + Default + Clone>(
     println!("{name:32} {best:6.1}");
 }
 fn stats<T: Real, S: Statistics<T> + Default + Clone>(name: &str, reps: usize) {
-    if let Ok(f) = std::env::var("MB") {
-        if !name.contains(&f) {
-            return;
-        }
+    if skipped(name) {
+        return;
     }
     let rs: Vec<T> = rewards().into_iter().map(T::from_f64).collect();
     let mut warm = S::default();
