@@ -167,21 +167,14 @@ fn rollout(args: &RolloutArgs) -> Result<(), String> {
     out.flush().map_err(io_err)
 }
 
-/// `train`: exit 0 when finished, 130 when stopped by Ctrl-C (resumable), 1 on an error.
+/// `train`: exit 0 when finished, 130 when stopped by a signal (resumable), 1 on an error.
 fn train(args: &rrs_sim::train::TrainArgs) -> ExitCode {
     use std::sync::Arc;
-    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::atomic::AtomicBool;
     let flag = Arc::new(AtomicBool::new(false));
-    let handler_flag = Arc::clone(&flag);
-    // A first Ctrl-C asks for a stop at the end of the episode; a second one quits at once.
-    let handler = ctrlc::set_handler(move || {
-        if handler_flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("\nrrs-sim: stopping at the end of this episode (Ctrl-C again to quit now)");
-    });
-    if let Err(e) = handler {
-        eprintln!("rrs-sim: warning: no Ctrl-C handler ({e}); Ctrl-C loses the unsaved steps");
+    // A signal asks for a stop at the end of the episode; only a second Ctrl-C quits at once.
+    if let Err(e) = rrs_sim::train::signals::install(Arc::clone(&flag)) {
+        eprintln!("rrs-sim: warning: no signal handler ({e}); a signal loses the unsaved steps");
     }
     match args.run(Some(flag)) {
         Ok(rrs_sim::train::Outcome::Finished(_)) => ExitCode::SUCCESS,

@@ -254,6 +254,12 @@ fn the_command_line_trains_and_resumes() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// Whether the run in `dir` has written its first evaluation (step 0): it is past its set-up,
+/// in its first episodes.
+fn evaluated_once(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join(files::METRICS_CSV)).is_ok_and(|t| t.lines().count() >= 2)
+}
+
 #[test]
 fn ctrl_c_stops_at_the_end_of_the_episode_with_a_checkpoint() {
     let dir = tmp("sigint");
@@ -266,7 +272,7 @@ fn ctrl_c_stops_at_the_end_of_the_episode_with_a_checkpoint() {
         .unwrap();
     // Wait until it runs (its config is written first), then interrupt it.
     let t0 = std::time::Instant::now();
-    while !dir.join(files::CONFIG_BIN).exists() && t0.elapsed().as_secs() < 60 {
+    while !evaluated_once(&dir) && t0.elapsed().as_secs() < 60 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     std::thread::sleep(std::time::Duration::from_millis(700));
@@ -277,5 +283,43 @@ fn ctrl_c_stops_at_the_end_of_the_episode_with_a_checkpoint() {
     let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
     assert!(st.step > 0 && st.step < 1_000_000, "checkpoint at step {}", st.step);
     assert!(!dir.join(files::SUMMARY).exists());
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Issue 19: at a Slurm time limit, `scancel` or a preemption the training process gets
+/// SIGTERM twice (from Slurm, and passed on by its array task); it used to read the second as
+/// "quit now" and exit without a checkpoint. And a second writer (`train --resume` on the
+/// folder of a live run) was accepted.
+#[test]
+fn sigterm_twice_is_one_clean_stop_and_a_second_writer_is_refused() {
+    let dir = tmp("sigterm");
+    let d = dir.to_str().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rrs-sim"))
+        .args(["train", "--task", "hopper", "--steps", "1000000", "--start-steps", "100"])
+        .args(["--eval-every", "1000000", "--hidden", "8,8", "--batch-size", "8"])
+        .args(["--buffer-size", "5000", "--quiet", "--out", d])
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !dir.join(files::CONFIG_BIN).exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (ok, out) = rrs_sim(&["train", "--resume", d, "--quiet"]);
+    assert!(!ok && out.contains("is being written by process"), "{out}");
+    assert!(out.contains(&child.id().to_string()) && out.contains("run.lock"), "{out}");
+    while !evaluated_once(&dir) && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    for _ in 0..2 {
+        let sent = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+        assert!(sent.success());
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "exit status after two SIGTERMs");
+    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
+    assert!(st.step > 0 && st.step < 1_000_000, "checkpoint at step {}", st.step);
+    // The lock went with its writer.
+    assert!(!dir.join("run.lock").exists());
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -8,9 +8,10 @@
 //!     sweep-run.toml        the run's id and flags (the manifest's, repeated for the run alone)
 //!     train.log             the training command's stdout and stderr, appended per attempt
 //!     sweep-failed          present after a failed attempt: its exit status
+//!     run.lock              present while a process writes the run (`crate::train::lock`)
 //!     (train's files)       metrics CSV, config, summary, checkpoints
 //! OUT/slurm/NAME.sbatch     the job-array script (Slurm executor)
-//! OUT/slurm/jobs.txt        the submitted job ids, one a line
+//! OUT/slurm/jobs.tsv        the submitted tasks: job id, array index, run id, one a line
 //! OUT/slurm/logs/           the array tasks' output
 //! ```
 use std::path::{Path, PathBuf};
@@ -132,14 +133,13 @@ impl Manifest {
     }
 }
 
-/// Writes a file through a temporary file beside it and a rename.
+/// Writes a file through a uniquely named temporary file beside it and a rename (train's
+/// atomic write, which two concurrent writers can share).
 ///
 /// # Errors
 /// When either step fails.
 pub fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    crate::train::files::write_atomic(path, text.as_bytes()).map_err(anyhow::Error::msg)
 }
 
 /// The folder of run `id` in sweep folder `dir`.

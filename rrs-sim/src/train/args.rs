@@ -179,10 +179,10 @@ impl TrainArgs {
         Some(c)
     }
 
-    /// Runs `train` with these flags.
+    /// Runs `train` with these flags, holding the run folder's lock ([`super::lock`]) throughout.
     ///
     /// # Errors
-    /// A message for the user.
+    /// A message for the user; among them, that another process is writing the folder.
     pub fn run(&self, interrupt: Option<Arc<AtomicBool>>) -> Result<Outcome, String> {
         if self.ddpg_pre2021 && self.algo != AlgoName::Ddpg {
             return Err("--ddpg-pre2021 applies to --algo ddpg only".into());
@@ -194,8 +194,19 @@ impl TrainArgs {
             quiet: self.quiet,
         };
         match (&self.resume, self.config(), &self.out) {
-            (Some(dir), _, _) => resume(dir, &opts),
-            (None, Some(config), Some(dir)) => start(&config, dir, &opts),
+            (Some(dir), _, _) => {
+                if !dir.is_dir() {
+                    return Err(format!("{} holds no run (no such folder)", dir.display()));
+                }
+                let _lock = super::lock::RunLock::acquire(dir)?;
+                resume(dir, &opts)
+            }
+            (None, Some(config), Some(dir)) => {
+                config.validate()?;
+                std::fs::create_dir_all(dir).map_err(super::files::io_err(dir))?;
+                let _lock = super::lock::RunLock::acquire(dir)?;
+                start(&config, dir, &opts)
+            }
             _ => Err("give --task and --out, or --resume DIR".into()),
         }
     }

@@ -1,6 +1,7 @@
 //! The files a run writes into its folder, their names, the metrics CSV's columns, and the
 //! atomic write they share.
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The run's configuration, written when it starts (TOML; [`super::TrainConfig::to_toml`]).
 pub const CONFIG: &str = "config.toml";
@@ -62,9 +63,22 @@ pub(crate) fn io_err(path: &Path) -> impl Fn(std::io::Error) -> String + '_ {
     move |e| format!("cannot write {}: {e}", path.display())
 }
 
-/// Writes `text` to `path` through a temporary file and a rename.
+/// Writes `text` to `path` through a temporary file beside it and a rename, so that a reader
+/// sees the old file or the new one, never half. The temporary file's name is unique to this
+/// host, process and write (`.NAME.HOST.PID.N.tmp`), so that two writers of one file (on one
+/// machine or on two that share the folder) never write into each other's temporary file.
 pub(crate) fn write_atomic(path: &Path, text: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
+    static COUNT: AtomicU64 = AtomicU64::new(0);
+    let name = path.file_name().map_or("file".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(
+        ".{name}.{}.{}.{}.tmp",
+        super::lock::host_name(),
+        std::process::id(),
+        COUNT.fetch_add(1, Ordering::Relaxed)
+    ));
     std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io_err(path)(e)
+    })
 }

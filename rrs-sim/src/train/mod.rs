@@ -20,17 +20,19 @@
 //!
 //! Modules: [`config`] (what defines a run), [`shaping`] (the arms' names), [`arm`] (what the
 //! arms compute), [`state`] (a checkpoint), [`driver`] (the loop), [`eval`] (evaluation and
-//! the metrics row), [`summary`], [`progress`] (time left), [`provenance`] (the build), [`args`]
-//! (the command line).
+//! the metrics row), [`summary`], [`progress`] (time left), [`provenance`] (the build), [`lock`]
+//! (one writer per folder), [`signals`] (stopping), [`args`] (the command line).
 pub mod args;
 pub mod arm;
 pub mod config;
 pub mod driver;
 pub mod eval;
 pub mod files;
+pub mod lock;
 pub mod progress;
 pub mod provenance;
 pub mod shaping;
+pub mod signals;
 pub mod state;
 pub mod summary;
 
