@@ -11,6 +11,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// The tests' clusters would be one node under one name: one test at a time.
+static ONE_CLUSTER: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 const INSTALL: &str = "apt-get install -y --no-install-recommends slurm-wlm munge";
 
 fn find(program: &str) -> PathBuf {
@@ -42,12 +45,15 @@ struct Cluster {
 }
 
 impl Cluster {
-    fn start() -> Self {
+    /// Starts a cluster in a folder named after `name` (not under /tmp, which a Slurm sweep
+    /// refuses). One at a time ([`ONE_CLUSTER`]): both would be the same node.
+    fn start(name: &str) -> Self {
         let (munged, slurmctld, slurmd) = (find("munged"), find("slurmctld"), find("slurmd"));
         for p in ["sbatch", "squeue", "sinfo", "scontrol"] {
             find(p);
         }
-        let dir = std::env::temp_dir().join(format!("rrs-slurm-test-{}", std::process::id()));
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("rrs-slurm-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         for sub in ["munge", "state", "spool"] {
             std::fs::create_dir_all(dir.join(sub)).unwrap();
@@ -194,7 +200,8 @@ fn kill_pid_file(file: &Path) {
 
 #[test]
 fn a_tiny_plan_runs_through_a_real_slurm() {
-    let cluster = Cluster::start();
+    let _one = ONE_CLUSTER.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let cluster = Cluster::start("tiny");
     let work = cluster.dir.join("work");
     std::fs::create_dir_all(&work).unwrap();
     let plan = work.join("plan.toml");
@@ -261,5 +268,123 @@ fn a_tiny_plan_runs_through_a_real_slurm() {
         .output()
         .unwrap();
     assert!(o.status.success() && text(&o).contains("nothing to submit"), "{}", text(&o));
+    drop(cluster);
+}
+
+/// metrics.csv without the timing columns (`wall_s`, `eval_s`).
+fn curve(run: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(run.join("metrics.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let timing: Vec<usize> =
+        ["wall_s", "eval_s"].iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
+    text.lines()
+        .map(|l| {
+            let cells = l.split(',').enumerate().filter(|(i, _)| !timing.contains(i));
+            cells.map(|(_, c)| c).collect::<Vec<_>>().join(",")
+        })
+        .collect()
+}
+
+/// Issue 19: what a time limit sends, on a real Slurm. First the early warning that the script
+/// asks for (`--signal=B:USR1@MARGIN`: SIGUSR1 to the batch shell, here `scancel --batch`),
+/// then the limit's SIGTERM to every process of the job (`scancel --full`), so that `train`
+/// gets SIGTERM twice: directly and passed on. The run must stop once, cleanly, with a
+/// checkpoint; the task requeues its job, and the second attempt resumes it to the very curve
+/// of an uninterrupted run.
+#[test]
+fn a_time_limit_stops_requeues_and_resumes_the_run_exactly() {
+    let _one = ONE_CLUSTER.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let cluster = Cluster::start("limit");
+    let work = cluster.dir.join("work");
+    std::fs::create_dir_all(&work).unwrap();
+    let plan = work.join("plan.toml");
+    std::fs::write(
+        &plan,
+        "name = \"limit\"\nexecutor = \"slurm\"\n[grid]\ntask = [\"halfcheetah\"]\nseed = [3]\n[fixed]\n\
+         steps = 8000\nstart_steps = 200\neval_every = 1000\neval_episodes = 1\nhidden = \"64,64\"\n\
+         batch_size = 128\nbuffer_size = 10000\ncheckpoint_every = 1000000\nquiet = true\n\
+         [slurm]\ntime = \"00:10:00\"\ncpus-per-task = 1\nmem = \"500M\"\nsignal-margin = 120\nmax-requeues = 2\n",
+    )
+    .unwrap();
+    let out = work.join("out");
+    let bin = env!("CARGO_BIN_EXE_rrs-sim");
+    let o = cluster
+        .cmd(bin)
+        .args(["sweep", plan.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}\n{}", text(&o), cluster.logs());
+    let script = std::fs::read_to_string(out.join("slurm/limit.sbatch")).unwrap();
+    for line in ["#SBATCH --signal=B:USR1@120", "#SBATCH --requeue", "#SBATCH --open-mode=append"] {
+        assert!(script.lines().any(|l| l == line), "{line} missing:\n{script}");
+    }
+    let jobs = std::fs::read_to_string(out.join("slurm/jobs.tsv")).unwrap();
+    let job = jobs.split('\t').next().unwrap().to_string();
+    let task = format!("{job}_0");
+    let run = std::fs::read_dir(out.join("runs")).unwrap().next().unwrap().unwrap().path();
+
+    // Once the run has evaluated at step 1000, at the start of its second episode (HalfCheetah's
+    // are 1000 steps, about a second here with these networks): the limit's signals, both
+    // within that episode.
+    let t0 = Instant::now();
+    while std::fs::read_to_string(run.join("metrics.csv")).map_or(0, |t| t.lines().count()) < 3 {
+        assert!(!run.join("summary.toml").exists(), "the run ended before the signals");
+        assert!(
+            t0.elapsed() < Duration::from_secs(90),
+            "the run did not start\n{}",
+            cluster.logs()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    for args in [["--batch", "--signal=USR1"], ["--full", "--signal=TERM"]] {
+        let o = cluster.cmd("scancel").args(args).arg(&task).output().unwrap();
+        assert!(o.status.success(), "scancel {args:?}: {}", text(&o));
+    }
+    let t0 = Instant::now();
+    while !run.join("summary.toml").exists() {
+        let st = cluster.cmd(bin).args(["sweep", "--status", out.to_str().unwrap()]).output();
+        let st = text(&st.unwrap());
+        // Slurm makes a requeued job wait about two minutes (its EligibleTime): start it now.
+        let show = cluster.cmd("scontrol").args(["show", "job", &task]).output().unwrap();
+        if text(&show).contains("Reason=BeginTime") {
+            let now = ["update", &format!("JobId={task}"), "StartTime=now"];
+            let o = cluster.cmd("scontrol").args(now).output().unwrap();
+            assert!(o.status.success(), "scontrol update: {}", text(&o));
+        }
+        assert!(!st.contains("failed") && !st.contains("died"), "{st}\n{}", cluster.logs());
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "not finished after the requeue:\n{st}\n{}",
+            cluster.logs()
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let log = std::fs::read_to_string(run.join("train.log")).unwrap();
+    let attempts: Vec<&str> =
+        log.lines().filter(|l| l.starts_with("== rrs-sim sweep: attempt")).collect();
+    assert_eq!(attempts.len(), 2, "{log}");
+    assert!(attempts[1].contains("\"--resume\""), "{log}");
+    // train got SIGTERM (directly and passed on: the kernel may merge the two) and stopped
+    // once, at the end of its episode, with a checkpoint that the second attempt resumed from
+    // (a run without one starts again from step 0, to the same curve).
+    assert!(log.contains("stopping at the end of this episode"), "{log}");
+    let from = log.split("(from step ").nth(1).and_then(|r| r.split(')').next());
+    let from: u64 = from.and_then(|s| s.parse().ok()).unwrap_or(0);
+    assert!(from > 0 && from < 8000, "the second attempt did not resume a checkpoint:\n{log}");
+    let slurm_log = std::fs::read_to_string(out.join(format!("slurm/logs/{task}.out"))).unwrap();
+    assert!(slurm_log.contains("requeueing job"), "{slurm_log}");
+    // The reference: the same flags, uninterrupted, outside Slurm.
+    let manifest = rrs_sim::sweep::layout::Manifest::load(&out).unwrap();
+    let reference = work.join("reference");
+    let o = Command::new(bin)
+        .arg("train")
+        .args(manifest.runs[0].argv())
+        .arg("--out")
+        .arg(&reference)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+
+    assert_eq!(curve(&run), curve(&reference), "the resumed run differs from the reference");
     drop(cluster);
 }

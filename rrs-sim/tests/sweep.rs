@@ -374,3 +374,44 @@ fn committed_study_plans_are_valid() {
         }
     }
 }
+
+/// Issue 19: a second sweep into a folder whose runs are running used to start them again (two
+/// writers of one folder). Now a sweep of another plan is refused, and one of the same plan
+/// leaves the runs that the first is writing to it (their locks): every run has one attempt.
+#[test]
+fn a_second_sweep_never_writes_a_run_that_the_first_is_writing() {
+    let d = tmp("twice");
+    let p = plan(&d, "sleep = 0.3\n");
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    let mut first = Command::new(bin())
+        .args(["sweep", p.to_str().unwrap(), "--out", o, "--workers", "2"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !(out.join("runs").exists() && run_dirs(&out).iter().any(|r| r.join("run.lock").exists()))
+    {
+        assert!(t0.elapsed() < Duration::from_secs(60), "the first sweep did not start");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let other = d.join("other.toml");
+    std::fs::write(&other, std::fs::read_to_string(&p).unwrap().replace("[0, 1]", "[5, 6]"))
+        .unwrap();
+    let refused = sweep(&[other.to_str().unwrap(), "--out", o]);
+    assert!(!refused.status.success(), "{}", text(&refused));
+    assert!(text(&refused).contains("belongs to another plan"), "{}", text(&refused));
+    // The same plan: it takes only runs that nobody writes.
+    let _same = sweep(&[p.to_str().unwrap(), "--out", o, "--workers", "2"]);
+    let _ = first.wait().unwrap();
+    let last = sweep(&[p.to_str().unwrap(), "--out", o]);
+    assert!(last.status.success(), "{}", text(&last));
+    for r in run_dirs(&out) {
+        assert!(r.join("summary.toml").exists(), "{}", r.display());
+        assert_eq!(attempts(&r).len(), 1, "{}: {:?}", r.display(), attempts(&r));
+        assert!(!r.join("run.lock").exists());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::layout::{FAILED, RUN_LOG, RUN_RECORD, RunState, train_files, write_atomic};
 use super::plan::Run;
+use crate::train::lock::{self, RunLock};
 
 /// What a run's folder records about it: enough for an array task to start it alone.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
@@ -61,16 +62,44 @@ pub enum Start {
     Resume,
 }
 
-/// The command of the next attempt at the run in `run_dir`, its output appended to the run's
-/// log, and how it starts.
+/// The next attempt at a run: its command, how it starts, and the run folder's lock, held
+/// until the attempt is over (the command works under it: [`lock::INHERIT_ENV`]).
+#[derive(Debug)]
+pub struct Attempt {
+    /// The training command, its output appended to the run's log.
+    pub cmd: Command,
+    /// Fresh or resumed.
+    pub start: Start,
+    /// The run folder's lock.
+    pub lock: RunLock,
+}
+
+/// The error of an attempt at a run whose folder another live process is writing (another
+/// sweep's worker or array task, or a `train` started by hand): the lock's message.
+#[derive(Debug)]
+pub struct Busy(pub String);
+
+impl std::fmt::Display for Busy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Busy {}
+
+/// Takes the lock of the run in `run_dir` and makes the command of its next attempt.
 ///
 /// # Errors
-/// When the log cannot be opened, or the training command is empty.
-pub fn command(record: &RunRecord, run_dir: &Path) -> Result<(Command, Start)> {
+/// [`Busy`] when another process holds the run's lock; otherwise when the log cannot be
+/// opened, or the training command is empty.
+pub fn command(record: &RunRecord, run_dir: &Path) -> Result<Attempt> {
     let Some((program, pre)) = record.train.split_first() else {
         bail!("the training command is empty");
     };
+    // First the lock: nothing of the folder (log, failure marker) is touched without it.
+    let lock = RunLock::acquire(run_dir).map_err(Busy)?;
     let mut cmd = Command::new(program);
+    cmd.env(lock::INHERIT_ENV, lock.text());
     cmd.args(pre);
     let start = if run_dir.join(train_files::CONFIG).exists() {
         cmd.arg("--resume").arg(run_dir);
@@ -86,11 +115,16 @@ pub fn command(record: &RunRecord, run_dir: &Path) -> Result<(Command, Start)> {
         .open(&log_path)
         .with_context(|| format!("cannot open {}", log_path.display()))?;
     let now = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
-    writeln!(log, "== rrs-sim sweep: attempt at unix time {now}: {cmd:?}")?;
+    // The command as `"program" "arg" ...` (without the lock's environment variable).
+    let words: Vec<String> = std::iter::once(cmd.get_program())
+        .chain(cmd.get_args())
+        .map(|w| format!("{w:?}"))
+        .collect();
+    writeln!(log, "== rrs-sim sweep: attempt at unix time {now}: {}", words.join(" "))?;
     cmd.stdin(Stdio::null()).stdout(log.try_clone()?).stderr(log);
     // A stale marker of an earlier attempt would make this one look failed.
     let _ = std::fs::remove_file(run_dir.join(FAILED));
-    Ok((cmd, start))
+    Ok(Attempt { cmd, start, lock })
 }
 
 /// How an attempt ended.
@@ -102,6 +136,8 @@ pub enum Outcome {
     Interrupted,
     /// Anything else; the text says what, and is in the run's `sweep-failed` too.
     Failed(String),
+    /// Not attempted: another live process holds the run's lock (the text says which).
+    Busy(String),
 }
 
 /// The exit status of `rrs-sim train` when it stopped early with a checkpoint (Ctrl-C, or its

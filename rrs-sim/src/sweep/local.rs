@@ -17,7 +17,7 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 
-use super::exec::{Outcome, RunRecord, Start, command, conclude};
+use super::exec::{Attempt, Busy, Outcome, RunRecord, Start, command, conclude};
 use super::layout::{Manifest, RunState, last_step, run_dir};
 
 /// How progress is shown.
@@ -57,6 +57,8 @@ pub struct Summary {
     pub interrupted: Vec<String>,
     /// Runs whose attempt failed, and why.
     pub failed: Vec<(String, String)>,
+    /// Runs that another live process was writing (their lock's message): left to it.
+    pub busy: Vec<(String, String)>,
     /// Runs not started because of Ctrl-C.
     pub not_started: usize,
 }
@@ -125,6 +127,7 @@ pub fn run(
                     Outcome::Finished => summary.finished.push(id),
                     Outcome::Interrupted => summary.interrupted.push(id),
                     Outcome::Failed(why) => summary.failed.push((id, why)),
+                    Outcome::Busy(why) => summary.busy.push((id, why)),
                 }
             }
             Ok(Err(e)) => {
@@ -176,12 +179,20 @@ fn worker(
         }
         let Some((id, record)) = guard.queue.pop_front() else { return };
         let rd = run_dir(dir, &id);
-        let (mut cmd, start) = match command(&record, &rd) {
+        let Attempt { mut cmd, start, lock } = match command(&record, &rd) {
             Ok(c) => c,
-            Err(e) => {
-                let _ = tx.send(Err(e));
-                return;
-            }
+            Err(e) => match e.downcast::<Busy>() {
+                // Another process writes this run: leave it to that one, go on with the next.
+                Ok(busy) => {
+                    drop(guard);
+                    let _ = tx.send(Ok(Event::Ended(id, Outcome::Busy(busy.0))));
+                    continue;
+                }
+                Err(e) => {
+                    let _ = tx.send(Err(e));
+                    return;
+                }
+            },
         };
         // Its own process group: the terminal's Ctrl-C goes to the sweep only, which passes it on.
         let child = cmd.process_group(0).spawn();
@@ -202,6 +213,7 @@ fn worker(
             Ok(status) => conclude(&rd, status, stopped),
             Err(e) => Err(anyhow::anyhow!("cannot wait for run {id}: {e}")),
         };
+        drop(lock);
         let _ = tx.send(outcome.map(|o| Event::Ended(id, o)));
     }
 }
@@ -276,6 +288,7 @@ impl View {
             Outcome::Finished => "finished".to_string(),
             Outcome::Interrupted => "interrupted (re-run to resume)".to_string(),
             Outcome::Failed(why) => format!("FAILED: {why}"),
+            Outcome::Busy(_) => "busy (another process is writing it)".to_string(),
         };
         self.line(&format!("[{}/{}] {what} {id}", self.done, self.total));
         if let Some(bar) = self.bars.remove(id) {

@@ -8,16 +8,20 @@ pub mod exec;
 pub mod layout;
 pub mod local;
 pub mod plan;
+pub mod queue;
 pub mod slurm;
+pub mod status;
+pub mod task;
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 
-use exec::{Outcome, RunRecord};
+use crate::train::lock::LockState;
+use exec::RunRecord;
 use layout::{Manifest, RunState, run_dir};
 use plan::{Executor, Plan, Run};
 
@@ -46,7 +50,13 @@ pub struct SweepArgs {
     /// Run the run ID of the sweep folder --out, in the foreground (what a Slurm array task does).
     #[arg(long, value_name = "ID", conflicts_with = "plan", hide = true)]
     pub run_one: Option<String>,
+    /// With --run-one: requeue the job after the time limit's early warning at most this often.
+    #[arg(long, default_value_t = 0, requires = "run_one", hide = true)]
+    pub max_requeues: u32,
 }
+
+/// The lock of a sweep folder while a sweep prepares it (or submits its runs).
+pub const SWEEP_LOCK: &str = "sweep.lock";
 
 /// The training command of runs whose plan names none: this binary's `train`.
 ///
@@ -118,23 +128,53 @@ pub fn check_train_flags(run: &Run) -> Result<()> {
 }
 
 /// Makes the sweep folder for `plan`: the manifest, the plan's copy, and each run's folder and
-/// record. Returns the manifest. In a folder that has a manifest already, the runs keep the ids
-/// that it gives them ([`runs_in_folder`]).
+/// record. Returns the manifest and the folder's lock ([`SWEEP_LOCK`]), held until dropped (a
+/// Slurm sweep holds it until it has submitted). In a folder that has a manifest already, the
+/// runs keep the ids that it gives them ([`runs_in_folder`]).
 ///
 /// # Errors
-/// When a file cannot be written, the folder's manifest cannot be read, or a run's folder
-/// holds another run, or (for this binary's `train`) a run's flags are invalid
-/// ([`check_train_flags`]).
-pub fn prepare(plan: &Plan, plan_text: &str, dir: &Path) -> Result<Manifest> {
+/// When another sweep holds the folder's lock, the folder's manifest is of another plan whose
+/// runs are queued or running ([`live_runs`]), a file cannot be written, the manifest cannot be
+/// read, a run's folder holds another run, or (for this binary's `train`) a run's flags are
+/// invalid ([`check_train_flags`]).
+pub fn prepare(
+    plan: &Plan,
+    plan_text: &str,
+    dir: &Path,
+) -> Result<(Manifest, crate::train::lock::RunLock)> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let train = match &plan.train {
         Some(t) if !t.is_empty() => t.clone(),
         Some(_) => bail!("the plan's `train` command is empty"),
         None => default_train()?,
     };
+    // One sweep at a time rewrites the folder's manifest and records (and submits).
+    let lock = crate::train::lock::RunLock::acquire_file(dir, SWEEP_LOCK)
+        .map_err(|e| anyhow::anyhow!("another `rrs-sim sweep` is preparing this folder: {e}"))?;
     let earlier =
         if dir.join(layout::MANIFEST).exists() { Some(Manifest::load(dir)?) } else { None };
     let runs = runs_in_folder(plan, earlier.as_ref())?;
+    if let Some(earlier) = &earlier {
+        let keys = |runs: &[Run]| runs.iter().map(Run::result_key).collect::<HashSet<_>>();
+        if keys(&earlier.runs) != keys(&runs) {
+            let live = live_runs(dir, earlier)
+                .with_context(|| format!("{} holds another plan's runs, and", dir.display()))?;
+            if let Some((id, why)) = live.iter().next() {
+                bail!(
+                    "{} belongs to another plan (its copy: {}) whose runs are not done: {id} is \
+                     {why}{}; two sweeps with different plans cannot share a folder: wait for \
+                     them, or choose another --out",
+                    dir.display(),
+                    dir.join("plan.toml").display(),
+                    if live.len() > 1 {
+                        format!(", and {} more", live.len() - 1)
+                    } else {
+                        String::new()
+                    }
+                );
+            }
+        }
+    }
     if plan.train.is_none() {
         for run in &runs {
             check_train_flags(run)?;
@@ -157,70 +197,27 @@ pub fn prepare(plan: &Plan, plan_text: &str, dir: &Path) -> Result<Manifest> {
     }
     layout::write_atomic(&dir.join("plan.toml"), plan_text)?;
     manifest.save(dir)?;
-    Ok(manifest)
+    Ok((manifest, lock))
 }
 
-/// Every run of the sweep folder `dir` with its state, in plan order.
+/// The runs of `manifest` that something is doing now, with what: queued or running in Slurm
+/// (the latest task of the run, [`queue::query`]), or written by a live process (its lock).
 ///
 /// # Errors
-/// When `dir` has no manifest.
-pub fn status(dir: &Path) -> Result<Vec<(String, RunState)>> {
-    let manifest = Manifest::load(dir)?;
-    Ok(manifest.runs.iter().map(|r| (r.id.clone(), RunState::of(&run_dir(dir, &r.id)))).collect())
-}
-
-/// The text of `--status`: one line per run, then the counts.
-///
-/// # Errors
-/// When `dir` has no manifest.
-pub fn status_text(dir: &Path) -> Result<String> {
-    use std::fmt::Write as _;
-    let runs = status(dir)?;
-    let queue = slurm::queue_states(dir).unwrap_or_default();
-    let mut s = String::new();
-    let mut counts = std::collections::BTreeMap::new();
-    for (id, state) in &runs {
-        *counts.entry(state.word()).or_insert(0) += 1;
-        let detail = match state {
-            RunState::Partial(Some(step)) => format!(" at step {step}"),
-            RunState::Failed(why) => format!(": {why}"),
-            _ => String::new(),
-        };
-        let queued = queue.get(id).map_or(String::new(), |q| format!(" [slurm: {q}]"));
-        let _ = writeln!(s, "{:<9} {id}{detail}{queued}", state.word());
+/// When runs were submitted from `dir` and Slurm cannot be asked about them.
+pub fn live_runs(dir: &Path, manifest: &Manifest) -> Result<BTreeMap<String, String>> {
+    let queue = queue::query(dir)?;
+    let mut live = BTreeMap::new();
+    for r in &manifest.runs {
+        if let Some(state) = queue.as_ref().and_then(|q| q.states.get(&r.id))
+            && queue::is_active(state)
+        {
+            live.insert(r.id.clone(), format!("in Slurm's queue ({state})"));
+        } else if let LockState::Live(h) = crate::train::lock::state(&run_dir(dir, &r.id)) {
+            live.insert(r.id.clone(), format!("being written by {}", h.describe()));
+        }
     }
-    let counts: Vec<String> = counts.iter().map(|(w, n)| format!("{n} {w}")).collect();
-    let _ = writeln!(s, "{} runs: {}", runs.len(), counts.join(", "));
-    Ok(s)
-}
-
-/// Runs one run of a sweep folder in the foreground, passing SIGINT/SIGTERM on to it.
-fn run_one(dir: &Path, id: &str) -> Result<()> {
-    let rd = run_dir(dir, id);
-    if RunState::of(&rd) == RunState::Finished {
-        eprintln!("rrs-sim sweep: {id} has finished already");
-        return Ok(());
-    }
-    let record = RunRecord::load(&rd)?;
-    let (mut cmd, start) = exec::command(&record, &rd)?;
-    let mut child = cmd.spawn().with_context(|| format!("cannot start {:?}", record.train))?;
-    eprintln!("rrs-sim sweep: {id}: {start:?}, log {}", rd.join(layout::RUN_LOG).display());
-    let stop = Arc::new(AtomicUsize::new(0));
-    let (pid, flag) = (child.id(), stop.clone());
-    // Slurm's time limit and scancel send SIGTERM: pass it on, so that the run can stop cleanly.
-    let _ = ctrlc::set_handler(move || {
-        flag.fetch_add(1, Ordering::SeqCst);
-        let _ = nix::sys::signal::kill(
-            nix::unistd::Pid::from_raw(pid as i32),
-            nix::sys::signal::Signal::SIGINT,
-        );
-    });
-    let status = child.wait()?;
-    match exec::conclude(&rd, status, stop.load(Ordering::SeqCst) > 0)? {
-        Outcome::Finished => Ok(()),
-        Outcome::Interrupted => bail!("{id} was stopped; it resumes at the next attempt"),
-        Outcome::Failed(why) => bail!("{id} failed: {why}"),
-    }
+    Ok(live)
 }
 
 /// `rrs-sim sweep`.
@@ -229,17 +226,17 @@ fn run_one(dir: &Path, id: &str) -> Result<()> {
 /// When the plan is invalid, a run failed or was interrupted, or Slurm refused the job.
 pub fn main(args: &SweepArgs) -> Result<()> {
     if let Some(dir) = &args.status {
-        print!("{}", status_text(dir)?);
+        print!("{}", status::status_text(dir)?);
         return Ok(());
     }
     let dir = args.out.as_deref().context("--out DIR is needed")?;
     if let Some(id) = &args.run_one {
-        return run_one(dir, id);
+        return task::run_one(dir, id, args.max_requeues);
     }
     let plan_path = args.plan.as_deref().context("a PLAN file is needed")?;
     let plan = Plan::load(plan_path)?;
     let text = std::fs::read_to_string(plan_path)?;
-    let manifest = prepare(&plan, &text, dir)?;
+    let (manifest, folder_lock) = prepare(&plan, &text, dir)?;
     let todo: Vec<String> = manifest
         .runs
         .iter()
@@ -254,6 +251,7 @@ pub fn main(args: &SweepArgs) -> Result<()> {
                 .workers
                 .or(plan.local.workers)
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            drop(folder_lock);
             let stop = Arc::new(AtomicUsize::new(0));
             let flag = stop.clone();
             ctrlc::set_handler(move || {
@@ -272,17 +270,39 @@ pub fn main(args: &SweepArgs) -> Result<()> {
             for (id, why) in &s.failed {
                 eprintln!("rrs-sim sweep: FAILED {id}: {why}");
             }
+            for (id, why) in &s.busy {
+                eprintln!("rrs-sim sweep: BUSY {id}: {why}");
+            }
             if !s.interrupted.is_empty() || s.not_started > 0 {
                 bail!("stopped; run the same command again to resume");
             }
             if !s.failed.is_empty() {
                 bail!("{} run(s) failed; run the same command again to retry them", s.failed.len());
             }
+            if !s.busy.is_empty() {
+                bail!(
+                    "{} run(s) are being written by other processes (left to them); run the \
+                     same command again after they end",
+                    s.busy.len()
+                );
+            }
             Ok(())
         }
         Executor::Slurm => {
             if todo.is_empty() {
                 eprintln!("rrs-sim sweep: every run has finished; nothing to submit");
+                return Ok(());
+            }
+            let live = live_runs(dir, &manifest)
+                .context("cannot tell which runs are queued or running; nothing submitted, lest they run twice")?;
+            let todo: Vec<String> = todo.into_iter().filter(|id| !live.contains_key(id)).collect();
+            for (id, why) in &live {
+                eprintln!("rrs-sim sweep: {id} is {why}: not submitted again");
+            }
+            if todo.is_empty() {
+                eprintln!(
+                    "rrs-sim sweep: every unfinished run is queued or running; nothing to submit"
+                );
                 return Ok(());
             }
             let exe = std::env::current_exe().context("cannot find the path of this executable")?;

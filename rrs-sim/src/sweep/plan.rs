@@ -27,6 +27,9 @@
 //! partition = "debug"           # optional
 //! max-parallel = 8              # optional: at most this many array tasks at once
 //! extra = ["--account=rl"]      # optional: more `#SBATCH` options, as written
+//! signal-margin = 300           # optional: seconds of warning before the time limit
+//! max-requeues = 10             # optional: requeues of a task after that warning
+//! prologue = ["module load gcc"] # optional: shell lines before the run
 //! ```
 //!
 //! Every key of `[grid]` and `[fixed]` becomes `--key value` on the `train` command line
@@ -81,6 +84,25 @@ pub struct SlurmConfig {
     /// More `#SBATCH` options, each as written after `#SBATCH ` (`"--account=rl"`).
     #[serde(default)]
     pub extra: Vec<String>,
+    /// Seconds before the time limit at which Slurm warns the task (`--signal=B:USR1@N`), for
+    /// `train` to finish its episode and write its checkpoint; then the task requeues itself.
+    /// See the README's cluster section for sizing it from a measured checkpoint.
+    #[serde(default = "default_signal_margin")]
+    pub signal_margin: u32,
+    /// At most this many requeues of one array task after the early warning.
+    #[serde(default = "default_max_requeues")]
+    pub max_requeues: u32,
+    /// Shell lines run before the run starts (`"module load gcc"`), in the job script.
+    #[serde(default)]
+    pub prologue: Vec<String>,
+}
+
+fn default_signal_margin() -> u32 {
+    300
+}
+
+fn default_max_requeues() -> u32 {
+    10
 }
 
 impl Default for SlurmConfig {
@@ -92,6 +114,9 @@ impl Default for SlurmConfig {
             partition: None,
             max_parallel: None,
             extra: Vec::new(),
+            signal_margin: default_signal_margin(),
+            max_requeues: default_max_requeues(),
+            prologue: Vec::new(),
         }
     }
 }

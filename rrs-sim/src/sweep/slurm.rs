@@ -3,8 +3,8 @@
 //! The script lists the runs' ids; array task `i` runs `rrs-sim sweep --run-one ID --out DIR` for
 //! the `i`-th, which starts or resumes that run exactly as a local worker would. So this binary
 //! and the sweep folder must be on a file system that the compute nodes share. `squeue` tells
-//! what is queued or running; the run folders tell what finished ([`super::status`]).
-use std::collections::HashMap;
+//! what is queued or running ([`super::queue`]); the run folders tell what finished
+//! ([`super::status`]).
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,20 +37,31 @@ pub fn script(name: &str, dir: &Path, exe: &Path, ids: &[String], cfg: &SlurmCon
     if let Some(p) = &cfg.partition {
         opt(format!("--partition={p}"));
     }
+    // The early warning goes to this script's process (B:), which `exec` makes the task's
+    // `rrs-sim sweep --run-one`: it stops train cleanly and requeues the job (`--requeue`; the
+    // log is appended to across attempts).
+    opt(format!("--signal=B:USR1@{}", cfg.signal_margin));
+    opt("--requeue".into());
+    opt("--open-mode=append".into());
     for extra in &cfg.extra {
         opt(extra.clone());
     }
     s.push_str("# Written by `rrs-sim sweep`: one array task per run that had not finished.\n");
-    s.push_str("set -euo pipefail\nIDS=(\n");
+    s.push_str("set -euo pipefail\n");
+    for line in &cfg.prologue {
+        let _ = writeln!(s, "{line}");
+    }
+    s.push_str("IDS=(\n");
     for id in ids {
         let _ = writeln!(s, "  {}", quote(id));
     }
     s.push_str(")\n");
     let _ = writeln!(
         s,
-        "exec {} sweep --run-one \"${{IDS[$SLURM_ARRAY_TASK_ID]}}\" --out {}",
+        "exec {} sweep --run-one \"${{IDS[$SLURM_ARRAY_TASK_ID]}}\" --out {} --max-requeues {}",
         quote(&exe.display().to_string()),
-        quote(&dir.display().to_string())
+        quote(&dir.display().to_string()),
+        cfg.max_requeues
     );
     s
 }
@@ -100,46 +111,8 @@ pub fn submit(dir: &Path, script: &Path, ids: &[String]) -> Result<String> {
     if job.is_empty() || !job.chars().all(|c| c.is_ascii_digit()) {
         bail!("sbatch printed {text:?}, not a job id");
     }
-    let jobs = dir.join("slurm").join("jobs.tsv");
-    let mut lines = std::fs::read_to_string(&jobs).unwrap_or_default();
-    for (i, id) in ids.iter().enumerate() {
-        let _ = writeln!(lines, "{job}\t{i}\t{id}");
-    }
-    write_atomic(&jobs, &lines)?;
+    super::queue::record(dir, &job, ids)?;
     Ok(job)
-}
-
-/// The queue's word for each run that a recorded job array still holds (`PENDING`, `RUNNING`,
-/// ...), by run id; `None` when there is no record or `squeue` cannot be run.
-pub fn queue_states(dir: &Path) -> Option<HashMap<String, String>> {
-    let jobs = std::fs::read_to_string(dir.join("slurm").join("jobs.tsv")).ok()?;
-    let mut by_task = HashMap::new();
-    let mut job_ids = Vec::new();
-    for line in jobs.lines() {
-        let mut f = line.split('\t');
-        if let (Some(job), Some(i), Some(id)) = (f.next(), f.next(), f.next()) {
-            by_task.insert(format!("{job}_{i}"), id.to_string());
-            if !job_ids.contains(&job) {
-                job_ids.push(job);
-            }
-        }
-    }
-    let out = Command::new("squeue")
-        .args(["-h", "-r", "-o", "%i|%T", "-j"])
-        .arg(job_ids.join(","))
-        .output()
-        .ok()?;
-    // squeue exits non-zero when none of the jobs is known any more: nothing is queued.
-    let text = String::from_utf8_lossy(&out.stdout);
-    let mut states = HashMap::new();
-    for line in text.lines() {
-        if let Some((task, state)) = line.trim().split_once('|')
-            && let Some(id) = by_task.get(task)
-        {
-            states.insert(id.clone(), state.to_string());
-        }
-    }
-    Some(states)
 }
 
 #[cfg(test)]
@@ -155,6 +128,9 @@ mod tests {
             partition: Some("gpu".into()),
             max_parallel: Some(4),
             extra: vec!["--account=rl".into()],
+            signal_margin: 420,
+            max_requeues: 2,
+            prologue: vec!["module load gcc".into()],
         };
         let ids = vec!["a-1".to_string(), "b'2".to_string(), "c".to_string()];
         let s = script("study", Path::new("/sw/out"), Path::new("/bin/rrs sim"), &ids, &cfg);
@@ -167,8 +143,12 @@ mod tests {
             "#SBATCH --mem=3G",
             "#SBATCH --partition=gpu",
             "#SBATCH --account=rl",
+            "#SBATCH --signal=B:USR1@420",
+            "#SBATCH --requeue",
+            "#SBATCH --open-mode=append",
+            "module load gcc",
             "  'b'\\''2'",
-            "exec '/bin/rrs sim' sweep --run-one \"${IDS[$SLURM_ARRAY_TASK_ID]}\" --out '/sw/out'",
+            "exec '/bin/rrs sim' sweep --run-one \"${IDS[$SLURM_ARRAY_TASK_ID]}\" --out '/sw/out' --max-requeues 2",
         ] {
             assert!(s.lines().any(|l| l == line), "missing {line:?} in\n{s}");
         }

@@ -1,0 +1,203 @@
+//! `rrs-sim sweep --status` and resubmission of a Slurm sweep against stand-ins for `sacct`,
+//! `squeue` and `sbatch` (shell scripts first on PATH), for the cases a real single-node Slurm
+//! cannot show: an outage, accounting states (TIMEOUT, OUT_OF_MEMORY, NODE_FAIL), a task whose
+//! binary cannot start, a run killed without a trace; and a second sweep while runs are queued.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use rrs_sim::sweep::layout::Manifest;
+
+/// A fresh folder (not under /tmp, which a Slurm sweep refuses: compute nodes do not share it).
+fn tmp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("rrs-status-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(d.join("bin")).unwrap();
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+}
+
+/// A stand-in program `name` in `d/bin`.
+fn fake(d: &Path, name: &str, body: &str) {
+    let p = d.join("bin").join(name);
+    std::fs::write(&p, format!("#!/bin/bash\n{body}\n")).unwrap();
+    assert!(Command::new("chmod").arg("755").arg(&p).status().unwrap().success());
+}
+
+/// `rrs-sim sweep ARGS` with the stand-ins first on PATH.
+fn sweep(d: &Path, args: &[&str]) -> Output {
+    let path = format!("{}:{}", d.join("bin").display(), std::env::var("PATH").unwrap());
+    Command::new(env!("CARGO_BIN_EXE_rrs-sim"))
+        .arg("sweep")
+        .args(args)
+        .env("PATH", path)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+/// A Slurm sweep of 4 stand-in runs, prepared (not submitted) in `d/out`, with its tasks
+/// recorded as array job 7 (task i runs the i-th run); returns the plan and the run ids.
+fn prepared(d: &Path) -> (PathBuf, Vec<String>) {
+    let stand_in = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/stand-in-train.sh");
+    let plan = d.join("plan.toml");
+    std::fs::write(
+        &plan,
+        format!(
+            "name = \"fake\"\nexecutor = \"slurm\"\ntrain = [\"bash\", {:?}]\n[grid]\n\
+             seed = [0, 1, 2, 3]\n[fixed]\nsteps = 1000\n",
+            stand_in.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = sweep(d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-submit"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let ids: Vec<String> = Manifest::load(&out).unwrap().runs.into_iter().map(|r| r.id).collect();
+    let jobs: String = ids.iter().enumerate().map(|(i, id)| format!("7\t{i}\t{id}\n")).collect();
+    std::fs::write(out.join("slurm/jobs.tsv"), jobs).unwrap();
+    (plan, ids)
+}
+
+fn line_of<'a>(status: &'a str, id: &str) -> &'a str {
+    status.lines().find(|l| l.contains(id)).unwrap_or_else(|| panic!("no line of {id}:\n{status}"))
+}
+
+/// A stand-in sbatch that keeps the script it is given and answers job 99.
+fn fake_sbatch(d: &Path) {
+    fake(d, "sbatch", &format!("cp \"${{@: -1}}\" {:?}\necho 99", d.join("submitted.sbatch")));
+}
+
+const NO_ACCOUNTING: &str = "echo 'sacct: error: Slurm accounting storage is disabled' >&2; exit 1";
+
+#[test]
+fn an_outage_is_reported_and_stops_a_resubmission() {
+    let d = tmp("outage");
+    let (plan, _) = prepared(&d);
+    let out = d.join("out");
+    fake(&d, "sacct", NO_ACCOUNTING);
+    fake(
+        &d,
+        "squeue",
+        "echo 'squeue: error: slurm_load_jobs error: Unable to contact slurm controller (connect failure)' >&2; exit 1",
+    );
+    fake_sbatch(&d);
+    let st = sweep(&d, &["--status", out.to_str().unwrap()]);
+    assert!(st.status.success(), "{}", text(&st));
+    let s = text(&st);
+    assert!(
+        s.contains("slurm: UNKNOWN") && s.contains("Unable to contact slurm controller"),
+        "{s}"
+    );
+    assert!(s.contains("accounting storage is disabled"), "{s}");
+    // Submitting again could run the queued runs twice: refused, and nothing submitted.
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("cannot tell which runs are queued"), "{}", text(&o));
+    assert!(!d.join("submitted.sbatch").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn accounting_states_steps_attempts_and_errors_are_shown() {
+    let d = tmp("sacct");
+    let (plan, ids) = prepared(&d);
+    let out = d.join("out");
+    fake(
+        &d,
+        "sacct",
+        "printf '7_0|TIMEOUT|0:0\\n7_1|OUT_OF_MEMORY|0:125\\n7_2|NODE_FAIL|0:0\\n7_3|FAILED|127:0\\n'",
+    );
+    fake_sbatch(&d);
+    // Run 0 got to step 500 in two attempts, the second one's log ending in an error.
+    let r0 = out.join("runs").join(&ids[0]);
+    std::fs::write(r0.join("config.bin"), "").unwrap();
+    std::fs::write(r0.join("metrics.csv"), "step,eval_mean\n0,1\n250,2\n500,3\n").unwrap();
+    std::fs::write(
+        r0.join("train.log"),
+        "== rrs-sim sweep: attempt at unix time 1: x\nok\n== rrs-sim sweep: attempt at unix time 2: x\nrrs-sim: error: disk quota exceeded\n",
+    )
+    .unwrap();
+    // Run 3's binary could not start on its node: only the task's Slurm log says so.
+    let missing = "/shared/rrs-sim: error while loading shared libraries: libmujoco.so.3.17.0: \
+                   cannot open shared object file: No such file or directory";
+    std::fs::write(out.join("slurm/logs/7_3.out"), format!("{missing}\n")).unwrap();
+
+    let st = sweep(&d, &["--status", out.to_str().unwrap()]);
+    let s = text(&st);
+    assert!(st.status.success() && !s.contains("squeue only"), "{s}");
+    let l0 = line_of(&s, &ids[0]);
+    assert!(l0.starts_with("failed") && l0.contains("at step 500, 2 attempt(s)"), "{l0}");
+    assert!(l0.contains("[slurm: TIMEOUT 0:0]") && l0.contains("disk quota exceeded"), "{l0}");
+    assert!(line_of(&s, &ids[1]).contains("[slurm: OUT_OF_MEMORY 0:125]"), "{s}");
+    assert!(line_of(&s, &ids[2]).contains("[slurm: NODE_FAIL 0:0]"), "{s}");
+    let l3 = line_of(&s, &ids[3]);
+    assert!(
+        l3.starts_with("failed") && l3.contains("FAILED 127:0") && l3.contains(missing),
+        "{l3}"
+    );
+    assert!(s.contains("4 runs: 4 failed"), "{s}");
+    // None of them is queued: all are submitted again, as job 99 after job 7.
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let jobs = std::fs::read_to_string(out.join("slurm/jobs.tsv")).unwrap();
+    assert_eq!(jobs.lines().filter(|l| l.starts_with("99\t")).count(), 4, "{jobs}");
+    assert_eq!(jobs.lines().count(), 8, "{jobs}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn queued_runs_are_not_submitted_twice_and_lost_ones_are_told() {
+    let d = tmp("squeue");
+    let (plan, ids) = prepared(&d);
+    let out = d.join("out");
+    fake(&d, "sacct", NO_ACCOUNTING);
+    fake(&d, "squeue", "printf '7_0|RUNNING\\n7_1|PENDING\\n'");
+    fake_sbatch(&d);
+    // Run 2 was killed with its task (SIGKILL, out of memory): its lock names a process that
+    // has exited, on this host.
+    let r2 = out.join("runs").join(&ids[2]);
+    std::fs::write(r2.join("config.bin"), "").unwrap();
+    std::fs::write(r2.join("metrics.csv"), "step,eval_mean\n0,1\n250,2\n").unwrap();
+    let mut gone = Command::new("true").spawn().unwrap();
+    let pid = gone.id();
+    gone.wait().unwrap();
+    let read = |p: &str| std::fs::read_to_string(p).unwrap().trim().to_string();
+    let lock = format!(
+        "host={}\nboot={}\npid={pid}\nstart=1\nslurm_job=\n",
+        read("/proc/sys/kernel/hostname"),
+        read("/proc/sys/kernel/random/boot_id")
+    );
+    std::fs::write(r2.join("run.lock"), lock).unwrap();
+    // Run 3's task ended before train started (its binary is missing on the node).
+    std::fs::write(
+        out.join("slurm/logs/7_3.out"),
+        "/slurm/spool/job00007/slurm_script: line 9: /shared/rrs-sim: No such file or directory\n",
+    )
+    .unwrap();
+
+    let st = sweep(&d, &["--status", out.to_str().unwrap()]);
+    let s = text(&st);
+    assert!(s.contains("from squeue only") && s.contains("accounting storage is disabled"), "{s}");
+    assert!(line_of(&s, &ids[0]).starts_with("running"), "{s}");
+    assert!(line_of(&s, &ids[1]).starts_with("queued"), "{s}");
+    let l2 = line_of(&s, &ids[2]);
+    assert!(l2.starts_with("died") && l2.contains(&format!("process {pid}")), "{l2}");
+    assert!(l2.contains("at step 250"), "{l2}");
+    let l3 = line_of(&s, &ids[3]);
+    assert!(l3.starts_with("failed") && l3.contains("ended before train"), "{l3}");
+    assert!(l3.contains("No such file or directory"), "{l3}");
+
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("not submitted again"), "{}", text(&o));
+    let script = std::fs::read_to_string(d.join("submitted.sbatch")).unwrap();
+    let listed = |id: &String| script.lines().any(|l| l.trim() == format!("'{id}'"));
+    assert!(!listed(&ids[0]) && !listed(&ids[1]), "{script}");
+    assert!(listed(&ids[2]) && listed(&ids[3]), "{script}");
+    assert!(script.contains("#SBATCH --array=0-1\n"), "{script}");
+    let _ = std::fs::remove_dir_all(&d);
+}
