@@ -247,6 +247,8 @@ fn real_train_runs_stop_and_resume_through_the_sweep() {
         let steps: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
         assert_eq!(steps, ["0", "200", "400", "600"], "{}: {csv}", r.display());
         assert!(r.join("summary.toml").exists());
+        // A finished run's checkpoint (its replay buffer) is deleted: the plan does not keep it.
+        assert!(!r.join("checkpoint.bin").exists(), "{}", r.display());
     }
     let report = d.join("report");
     let o = Command::new(bin())
@@ -413,5 +415,21 @@ fn a_second_sweep_never_writes_a_run_that_the_first_is_writing() {
         assert_eq!(attempts(&r).len(), 1, "{}: {:?}", r.display(), attempts(&r));
         assert!(!r.join("run.lock").exists());
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_dry_run_lists_the_runs_and_writes_nothing() {
+    let d = tmp("dry");
+    let p = plan(&d, "");
+    let out = d.join("out");
+    let o = sweep(&[p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--dry-run"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let listed: Vec<String> =
+        String::from_utf8_lossy(&o.stdout).lines().map(String::from).collect();
+    let plan = rrs_sim::sweep::plan::Plan::load(&p).unwrap();
+    let ids: Vec<String> = plan.runs().unwrap().into_iter().map(|r| r.id).collect();
+    assert_eq!(listed, ids);
+    assert!(!out.exists(), "a dry run made {}", out.display());
     let _ = std::fs::remove_dir_all(&d);
 }

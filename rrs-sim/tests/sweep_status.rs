@@ -201,3 +201,108 @@ fn queued_runs_are_not_submitted_twice_and_lost_ones_are_told() {
     assert!(script.contains("#SBATCH --array=0-1\n"), "{script}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A stand-in sbatch that keeps each script as `submitted-N.sbatch` and answers job 100 + N.
+fn counting_sbatch(d: &Path) {
+    let n = d.join("n");
+    fake(
+        d,
+        "sbatch",
+        &format!(
+            "n=$(cat {n:?} 2>/dev/null || echo 0)\necho $((n + 1)) > {n:?}\n\
+             cp \"${{@: -1}}\" {:?}/submitted-$n.sbatch\necho $((100 + n))",
+            d.display().to_string()
+        ),
+    );
+}
+
+#[test]
+fn plans_above_max_array_size_are_split_and_the_binary_is_staged() {
+    let d = tmp("split");
+    let (plan, ids) = prepared(&d);
+    let out = d.join("out");
+    std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
+    fake(
+        &d,
+        "scontrol",
+        "printf 'Configuration data as of today\\nMaxArraySize            = 3\\n'",
+    );
+    counting_sbatch(&d);
+    let o = sweep(
+        &d,
+        &[plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--sbatch-arg=--account=rl"],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let jobs = std::fs::read_to_string(out.join("slurm/jobs.tsv")).unwrap();
+    let expected: String = ids
+        .iter()
+        .enumerate()
+        .map(|(i, id)| format!("{}\t{}\t{id}\n", 100 + i / 3, i % 3))
+        .collect();
+    assert_eq!(jobs, expected);
+    let first = std::fs::read_to_string(d.join("submitted-0.sbatch")).unwrap();
+    let second = std::fs::read_to_string(d.join("submitted-1.sbatch")).unwrap();
+    assert!(first.contains("#SBATCH --array=0-2\n") && second.contains("#SBATCH --array=0-0\n"));
+    assert!(first.contains("#SBATCH --account=rl\n"), "{first}");
+    // The tasks run a copy of the binary in the sweep folder, named by its hash.
+    let exec = first.lines().last().unwrap();
+    let copy = exec.split('\'').nth(1).unwrap();
+    assert!(Path::new(copy).starts_with(out.join("slurm/bin")), "{exec}");
+    let hash = copy.rsplit('-').next().unwrap();
+    assert!(hash.len() == 16 && hash.chars().all(|c| c.is_ascii_hexdigit()), "{copy}");
+    let original = std::fs::read(env!("CARGO_BIN_EXE_rrs-sim")).unwrap();
+    assert!(std::fs::read(copy).unwrap() == original, "the copy differs from the binary");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Every file under `dir` with its contents, sorted.
+fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                let bytes = std::fs::read(&p).unwrap();
+                files.push((p, bytes));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn max_submit_dry_run_and_tmp() {
+    let d = tmp("limits");
+    let (plan, ids) = prepared(&d);
+    let out = d.join("out");
+    std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
+    fake(&d, "scontrol", "exit 1");
+    fake_sbatch(&d);
+    let capped = d.join("capped.toml");
+    let original = std::fs::read_to_string(&plan).unwrap();
+    std::fs::write(&capped, original.replace("[grid]", "[slurm]\nmax-submit = 3\n[grid]")).unwrap();
+    // A dry run prints the script and writes nothing.
+    let before = tree(&out);
+    let o = sweep(&d, &[capped.to_str().unwrap(), "--out", out.to_str().unwrap(), "--dry-run"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(printed.contains("#SBATCH --array=0-2\n") && printed.contains("dry run"), "{printed}");
+    assert_eq!(tree(&out), before, "the dry run changed the folder");
+    assert!(!d.join("submitted.sbatch").exists());
+    // Submitted: 3 of the 4 runs (the cap), then the 4th at the next call.
+    let o = sweep(&d, &[capped.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success() && text(&o).contains("submitting 3 of 4"), "{}", text(&o));
+    let jobs = std::fs::read_to_string(out.join("slurm/jobs.tsv")).unwrap();
+    let submitted: Vec<&str> = jobs.lines().map(|l| l.rsplit('\t').next().unwrap()).collect();
+    assert_eq!(submitted, ids[..3]);
+    // A folder under /tmp is each node's own: refused.
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", "/tmp/rrs-sweep-refused"]);
+    assert!(!o.status.success() && text(&o).contains("/tmp/rrs-sweep-refused"), "{}", text(&o));
+    assert!(text(&o).contains("share"), "{}", text(&o));
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all("/tmp/rrs-sweep-refused");
+}

@@ -146,12 +146,20 @@ pub const TRAIN_STOPPED: i32 = 130;
 
 /// Reads what came of an attempt that exited with `status`; `stopped` says whether it was asked
 /// to stop. Exit status 130 ([`TRAIN_STOPPED`]) counts as stopped. Writes `sweep-failed` for a
-/// failure.
+/// failure; deletes the checkpoint of a finished run unless `keep_checkpoint`.
 ///
 /// # Errors
 /// When the failure marker cannot be written.
-pub fn conclude(run_dir: &Path, status: ExitStatus, stopped: bool) -> Result<Outcome> {
+pub fn conclude(
+    run_dir: &Path,
+    status: ExitStatus,
+    stopped: bool,
+    keep_checkpoint: bool,
+) -> Result<Outcome> {
     let state = RunState::of(run_dir);
+    if state == RunState::Finished && !keep_checkpoint {
+        let _ = std::fs::remove_file(run_dir.join(train_files::CHECKPOINT));
+    }
     let outcome = if state == RunState::Finished {
         Outcome::Finished
     } else if stopped || status.code() == Some(TRAIN_STOPPED) {
@@ -168,4 +176,31 @@ pub fn conclude(run_dir: &Path, status: ExitStatus, stopped: bool) -> Result<Out
         )?;
     }
     Ok(outcome)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::os::unix::process::ExitStatusExt as _;
+
+    use super::*;
+
+    #[test]
+    fn a_finished_runs_checkpoint_goes_unless_kept() {
+        let d = std::env::temp_dir().join(format!("rrs-conclude-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join(train_files::SUMMARY), "steps = 1\n").unwrap();
+        for keep in [true, false] {
+            std::fs::write(d.join(train_files::CHECKPOINT), "state").unwrap();
+            let outcome = conclude(&d, ExitStatus::from_raw(0), false, keep).unwrap();
+            assert_eq!(outcome, Outcome::Finished);
+            assert_eq!(d.join(train_files::CHECKPOINT).exists(), keep);
+        }
+        // An unfinished run keeps it: it resumes from it.
+        std::fs::remove_file(d.join(train_files::SUMMARY)).unwrap();
+        std::fs::write(d.join(train_files::CHECKPOINT), "state").unwrap();
+        let outcome = conclude(&d, ExitStatus::from_raw(130 << 8), false, false).unwrap();
+        assert_eq!(outcome, Outcome::Interrupted);
+        assert!(d.join(train_files::CHECKPOINT).exists());
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }

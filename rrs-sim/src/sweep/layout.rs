@@ -29,6 +29,8 @@ pub mod train_files {
     /// The run's configuration in binary form, written first: its presence means `--resume`
     /// works.
     pub const CONFIG: &str = "config.bin";
+    /// The latest checkpoint (deleted when the run finishes, unless the plan keeps it).
+    pub const CHECKPOINT: &str = "checkpoint.bin";
     /// The final summary, written when the run is complete: its presence means finished.
     pub const SUMMARY: &str = "summary.toml";
     /// Environment steps so far.
@@ -208,6 +210,7 @@ mod tests {
         assert_eq!(tf::METRICS_CSV, files::METRICS_CSV);
         assert_eq!(tf::CONFIG, files::CONFIG_BIN);
         assert_eq!(tf::SUMMARY, files::SUMMARY);
+        assert_eq!(tf::CHECKPOINT, files::CHECKPOINT);
         assert_eq!(tf::ALL, files::METRICS_COLUMNS);
         assert_eq!(files::metrics_header().split(',').collect::<Vec<_>>(), tf::ALL);
     }

@@ -74,7 +74,8 @@ struct Shared {
     running: HashMap<String, u32>,
 }
 
-/// Runs every unfinished run of the sweep in `dir` with `workers` worker processes.
+/// Runs every unfinished run of the sweep in `dir` with `workers` worker processes (a finished
+/// run's checkpoint is deleted unless `keep_checkpoints`).
 /// `stop` counts Ctrl-Cs (the caller's handler increments it): at 1 the training processes get
 /// SIGINT and no more runs start, at 2 or more SIGKILL.
 ///
@@ -87,6 +88,7 @@ pub fn run(
     workers: usize,
     stop: &Arc<AtomicUsize>,
     progress: Progress,
+    keep_checkpoints: bool,
 ) -> Result<Summary> {
     let mut summary = Summary::default();
     let mut queue = VecDeque::new();
@@ -111,7 +113,7 @@ pub fn run(
         .map(|_| {
             let (shared, tx, stop, dir) =
                 (shared.clone(), tx.clone(), stop.clone(), dir.to_owned());
-            std::thread::spawn(move || worker(&dir, &shared, &tx, &stop))
+            std::thread::spawn(move || worker(&dir, &shared, &tx, &stop, keep_checkpoints))
         })
         .collect();
     drop(tx);
@@ -171,6 +173,7 @@ fn worker(
     shared: &Mutex<Shared>,
     tx: &mpsc::Sender<Result<Event>>,
     stop: &AtomicUsize,
+    keep_checkpoints: bool,
 ) {
     loop {
         let mut guard = shared.lock().expect("the sweep's state is poisoned");
@@ -210,7 +213,7 @@ fn worker(
         shared.lock().expect("the sweep's state is poisoned").running.remove(&id);
         let stopped = stop.load(Ordering::SeqCst) > 0;
         let outcome = match status {
-            Ok(status) => conclude(&rd, status, stopped),
+            Ok(status) => conclude(&rd, status, stopped, keep_checkpoints),
             Err(e) => Err(anyhow::anyhow!("cannot wait for run {id}: {e}")),
         };
         drop(lock);

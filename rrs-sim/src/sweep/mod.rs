@@ -11,6 +11,7 @@ pub mod plan;
 pub mod queue;
 pub mod slurm;
 pub mod status;
+pub mod submit;
 pub mod task;
 
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -44,6 +45,14 @@ pub struct SweepArgs {
     /// Slurm executor: write the job script, but do not submit it.
     #[arg(long)]
     pub no_submit: bool,
+    /// Check the plan and print what would be run (local) or the job scripts (Slurm); write
+    /// and submit nothing.
+    #[arg(long, conflicts_with = "no_submit")]
+    pub dry_run: bool,
+    /// Slurm executor: one more `#SBATCH` option (`--sbatch-arg=--account=rl`), after the
+    /// plan's `extra`; may be repeated.
+    #[arg(long, value_name = "OPTION", allow_hyphen_values = true)]
+    pub sbatch_arg: Vec<String>,
     /// Print the state of every run in the sweep folder DIR (and, for Slurm sweeps, the queue's).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["plan", "out", "run_one"])]
     pub status: Option<PathBuf>,
@@ -53,6 +62,9 @@ pub struct SweepArgs {
     /// With --run-one: requeue the job after the time limit's early warning at most this often.
     #[arg(long, default_value_t = 0, requires = "run_one", hide = true)]
     pub max_requeues: u32,
+    /// With --run-one: keep the run's checkpoint when it finishes.
+    #[arg(long, requires = "run_one", hide = true)]
+    pub keep_checkpoint: bool,
 }
 
 /// The lock of a sweep folder while a sweep prepares it (or submits its runs).
@@ -143,14 +155,30 @@ pub fn prepare(
     dir: &Path,
 ) -> Result<(Manifest, crate::train::lock::RunLock)> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // One sweep at a time rewrites the folder's manifest and records (and submits).
+    let lock = crate::train::lock::RunLock::acquire_file(dir, SWEEP_LOCK)
+        .map_err(|e| anyhow::anyhow!("another `rrs-sim sweep` is preparing this folder: {e}"))?;
+    let manifest = manifest_for(plan, dir)?;
+    for run in &manifest.runs {
+        RunRecord { train: manifest.train.clone(), run: run.clone() }
+            .save(&run_dir(dir, &run.id))?;
+    }
+    layout::write_atomic(&dir.join("plan.toml"), plan_text)?;
+    manifest.save(dir)?;
+    Ok((manifest, lock))
+}
+
+/// The manifest that [`prepare`] would write for `plan` in `dir`, checked as it checks it;
+/// writes nothing (`--dry-run`).
+///
+/// # Errors
+/// As [`prepare`], but for writing.
+pub fn manifest_for(plan: &Plan, dir: &Path) -> Result<Manifest> {
     let train = match &plan.train {
         Some(t) if !t.is_empty() => t.clone(),
         Some(_) => bail!("the plan's `train` command is empty"),
         None => default_train()?,
     };
-    // One sweep at a time rewrites the folder's manifest and records (and submits).
-    let lock = crate::train::lock::RunLock::acquire_file(dir, SWEEP_LOCK)
-        .map_err(|e| anyhow::anyhow!("another `rrs-sim sweep` is preparing this folder: {e}"))?;
     let earlier =
         if dir.join(layout::MANIFEST).exists() { Some(Manifest::load(dir)?) } else { None };
     let runs = runs_in_folder(plan, earlier.as_ref())?;
@@ -191,13 +219,7 @@ pub fn prepare(
             );
         }
     }
-    let manifest = Manifest { name: plan.name.clone(), train: train.clone(), runs };
-    for run in &manifest.runs {
-        RunRecord { train: train.clone(), run: run.clone() }.save(&run_dir(dir, &run.id))?;
-    }
-    layout::write_atomic(&dir.join("plan.toml"), plan_text)?;
-    manifest.save(dir)?;
-    Ok((manifest, lock))
+    Ok(Manifest { name: plan.name.clone(), train, runs })
 }
 
 /// The runs of `manifest` that something is doing now, with what: queued or running in Slurm
@@ -231,12 +253,18 @@ pub fn main(args: &SweepArgs) -> Result<()> {
     }
     let dir = args.out.as_deref().context("--out DIR is needed")?;
     if let Some(id) = &args.run_one {
-        return task::run_one(dir, id, args.max_requeues);
+        return task::run_one(dir, id, args.max_requeues, args.keep_checkpoint);
     }
     let plan_path = args.plan.as_deref().context("a PLAN file is needed")?;
     let plan = Plan::load(plan_path)?;
     let text = std::fs::read_to_string(plan_path)?;
-    let (manifest, folder_lock) = prepare(&plan, &text, dir)?;
+    let executor = args.executor.unwrap_or(plan.executor);
+    let (manifest, folder_lock) = if args.dry_run {
+        (manifest_for(&plan, dir)?, None)
+    } else {
+        let (m, lock) = prepare(&plan, &text, dir)?;
+        (m, Some(lock))
+    };
     let todo: Vec<String> = manifest
         .runs
         .iter()
@@ -245,83 +273,76 @@ pub fn main(args: &SweepArgs) -> Result<()> {
         .collect();
     let n = manifest.runs.len();
     eprintln!("rrs-sim sweep: {n} runs in {}, {} to do", dir.display(), todo.len());
-    match args.executor.unwrap_or(plan.executor) {
+    match executor {
+        Executor::Local if args.dry_run => {
+            for id in &todo {
+                println!("{id}");
+            }
+            eprintln!("rrs-sim sweep: dry run: would run the {} run(s) above", todo.len());
+            Ok(())
+        }
         Executor::Local => {
+            drop(folder_lock);
             let workers = args
                 .workers
                 .or(plan.local.workers)
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            drop(folder_lock);
-            let stop = Arc::new(AtomicUsize::new(0));
-            let flag = stop.clone();
-            ctrlc::set_handler(move || {
-                flag.fetch_add(1, Ordering::SeqCst);
-            })
-            .context("cannot install the Ctrl-C handler")?;
-            let s = local::run(dir, &manifest, workers, &stop, local::Progress::auto())?;
-            eprintln!(
-                "rrs-sim sweep: {} finished now, {} before; {} failed, {} interrupted, {} not started",
-                s.finished.len(),
-                s.skipped,
-                s.failed.len(),
-                s.interrupted.len(),
-                s.not_started
-            );
-            for (id, why) in &s.failed {
-                eprintln!("rrs-sim sweep: FAILED {id}: {why}");
-            }
-            for (id, why) in &s.busy {
-                eprintln!("rrs-sim sweep: BUSY {id}: {why}");
-            }
-            if !s.interrupted.is_empty() || s.not_started > 0 {
-                bail!("stopped; run the same command again to resume");
-            }
-            if !s.failed.is_empty() {
-                bail!("{} run(s) failed; run the same command again to retry them", s.failed.len());
-            }
-            if !s.busy.is_empty() {
-                bail!(
-                    "{} run(s) are being written by other processes (left to them); run the \
-                     same command again after they end",
-                    s.busy.len()
-                );
-            }
-            Ok(())
+            local_main(dir, &manifest, workers, plan.keep_checkpoints)
         }
         Executor::Slurm => {
             if todo.is_empty() {
                 eprintln!("rrs-sim sweep: every run has finished; nothing to submit");
                 return Ok(());
             }
-            let live = live_runs(dir, &manifest)
-                .context("cannot tell which runs are queued or running; nothing submitted, lest they run twice")?;
-            let todo: Vec<String> = todo.into_iter().filter(|id| !live.contains_key(id)).collect();
-            for (id, why) in &live {
-                eprintln!("rrs-sim sweep: {id} is {why}: not submitted again");
-            }
-            if todo.is_empty() {
-                eprintln!(
-                    "rrs-sim sweep: every unfinished run is queued or running; nothing to submit"
-                );
-                return Ok(());
-            }
-            let exe = std::env::current_exe().context("cannot find the path of this executable")?;
-            let dir = std::path::absolute(dir)?;
-            let script = slurm::write_script(&plan.name, &dir, &exe, &todo, &plan.slurm)?;
-            if args.no_submit {
-                eprintln!("rrs-sim sweep: wrote {} (not submitted)", script.display());
-                return Ok(());
-            }
-            let job = slurm::submit(&dir, &script, &todo)?;
-            eprintln!(
-                "rrs-sim sweep: submitted job {job} ({} array tasks, {}); `rrs-sim sweep --status {}` tells how far it got",
-                todo.len(),
-                script.display(),
-                dir.display()
-            );
-            Ok(())
+            let opts = submit::Options {
+                no_submit: args.no_submit,
+                dry_run: args.dry_run,
+                sbatch_args: args.sbatch_arg.clone(),
+            };
+            let done = submit::run(dir, &plan, &manifest, todo, &opts);
+            drop(folder_lock);
+            done
         }
     }
+}
+
+/// The local executor's sweep, its summary on stderr.
+fn local_main(dir: &Path, manifest: &Manifest, workers: usize, keep: bool) -> Result<()> {
+    let stop = Arc::new(AtomicUsize::new(0));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || {
+        flag.fetch_add(1, Ordering::SeqCst);
+    })
+    .context("cannot install the Ctrl-C handler")?;
+    let s = local::run(dir, manifest, workers, &stop, local::Progress::auto(), keep)?;
+    eprintln!(
+        "rrs-sim sweep: {} finished now, {} before; {} failed, {} interrupted, {} not started",
+        s.finished.len(),
+        s.skipped,
+        s.failed.len(),
+        s.interrupted.len(),
+        s.not_started
+    );
+    for (id, why) in &s.failed {
+        eprintln!("rrs-sim sweep: FAILED {id}: {why}");
+    }
+    for (id, why) in &s.busy {
+        eprintln!("rrs-sim sweep: BUSY {id}: {why}");
+    }
+    if !s.interrupted.is_empty() || s.not_started > 0 {
+        bail!("stopped; run the same command again to resume");
+    }
+    if !s.failed.is_empty() {
+        bail!("{} run(s) failed; run the same command again to retry them", s.failed.len());
+    }
+    if !s.busy.is_empty() {
+        bail!(
+            "{} run(s) are being written by other processes (left to them); run the same \
+             command again after they end",
+            s.busy.len()
+        );
+    }
+    Ok(())
 }
 
 #[cfg(test)]

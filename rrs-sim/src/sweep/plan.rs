@@ -3,6 +3,7 @@
 //! ```toml
 //! name = "first-study"          # the sweep's name (the Slurm job name)
 //! executor = "local"            # or "slurm"; `--executor` overrides it
+//! keep-checkpoints = false      # optional: keep a finished run's checkpoint
 //!
 //! [grid]                        # one run per combination; each key is a `train` flag
 //! task = ["hopper", "halfcheetah"]
@@ -30,6 +31,7 @@
 //! signal-margin = 300           # optional: seconds of warning before the time limit
 //! max-requeues = 10             # optional: requeues of a task after that warning
 //! prologue = ["module load gcc"] # optional: shell lines before the run
+//! max-submit = 500              # optional: at most this many runs per `rrs-sim sweep`
 //! ```
 //!
 //! Every key of `[grid]` and `[fixed]` becomes `--key value` on the `train` command line
@@ -67,9 +69,9 @@ pub struct LocalConfig {
     pub workers: Option<usize>,
 }
 
-/// Resources of each array task of the Slurm executor.
+/// Resources of each array task of the Slurm executor; a key left out takes its default.
 #[derive(Debug, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct SlurmConfig {
     /// Wall-clock limit of one run, in a form `sbatch --time` takes (`"HH:MM:SS"`, `"D-HH"`).
     pub time: String,
@@ -82,27 +84,18 @@ pub struct SlurmConfig {
     /// At most this many array tasks at once (`--array=...%N`).
     pub max_parallel: Option<u32>,
     /// More `#SBATCH` options, each as written after `#SBATCH ` (`"--account=rl"`).
-    #[serde(default)]
     pub extra: Vec<String>,
     /// Seconds before the time limit at which Slurm warns the task (`--signal=B:USR1@N`), for
     /// `train` to finish its episode and write its checkpoint; then the task requeues itself.
     /// See the README's cluster section for sizing it from a measured checkpoint.
-    #[serde(default = "default_signal_margin")]
     pub signal_margin: u32,
     /// At most this many requeues of one array task after the early warning.
-    #[serde(default = "default_max_requeues")]
     pub max_requeues: u32,
     /// Shell lines run before the run starts (`"module load gcc"`), in the job script.
-    #[serde(default)]
     pub prologue: Vec<String>,
-}
-
-fn default_signal_margin() -> u32 {
-    300
-}
-
-fn default_max_requeues() -> u32 {
-    10
+    /// At most this many runs submitted by one `rrs-sim sweep` (the cluster's submit limit);
+    /// the next call submits more.
+    pub max_submit: Option<usize>,
 }
 
 impl Default for SlurmConfig {
@@ -114,9 +107,10 @@ impl Default for SlurmConfig {
             partition: None,
             max_parallel: None,
             extra: Vec::new(),
-            signal_margin: default_signal_margin(),
-            max_requeues: default_max_requeues(),
+            signal_margin: 300,
+            max_requeues: 10,
             prologue: Vec::new(),
+            max_submit: None,
         }
     }
 }
@@ -163,6 +157,10 @@ pub struct Plan {
     /// Settings of the Slurm executor.
     #[serde(default)]
     pub slurm: SlurmConfig,
+    /// Keep each run's checkpoint when it finishes (by default it is deleted: the replay
+    /// buffer, up to gigabytes, is needed only to resume).
+    #[serde(default, rename = "keep-checkpoints")]
+    pub keep_checkpoints: bool,
 }
 
 /// One flag of a run's `train` command.

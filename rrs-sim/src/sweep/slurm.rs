@@ -19,8 +19,21 @@ fn quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', r"'\''"))
 }
 
-/// The job-array script that runs `ids` of the sweep folder `dir` with the binary `exe`.
-pub fn script(name: &str, dir: &Path, exe: &Path, ids: &[String], cfg: &SlurmConfig) -> String {
+/// How the array tasks run: the binary, the Slurm settings, and whether a finished run keeps
+/// its checkpoint.
+#[derive(Debug, Clone, Copy)]
+pub struct Task<'a> {
+    /// The `rrs-sim` binary that the tasks run.
+    pub exe: &'a Path,
+    /// Resources and options.
+    pub cfg: &'a SlurmConfig,
+    /// Keep a finished run's checkpoint.
+    pub keep_checkpoint: bool,
+}
+
+/// The job-array script that runs `ids` of the sweep folder `dir` as `task` says.
+pub fn script(name: &str, dir: &Path, ids: &[String], task: Task<'_>) -> String {
+    let Task { exe, cfg, keep_checkpoint } = task;
     let logs = dir.join("slurm").join("logs");
     let mut s = String::from("#!/bin/bash\n");
     let mut opt = |line: String| {
@@ -58,10 +71,11 @@ pub fn script(name: &str, dir: &Path, exe: &Path, ids: &[String], cfg: &SlurmCon
     s.push_str(")\n");
     let _ = writeln!(
         s,
-        "exec {} sweep --run-one \"${{IDS[$SLURM_ARRAY_TASK_ID]}}\" --out {} --max-requeues {}",
+        "exec {} sweep --run-one \"${{IDS[$SLURM_ARRAY_TASK_ID]}}\" --out {} --max-requeues {}{}",
         quote(&exe.display().to_string()),
         quote(&dir.display().to_string()),
-        cfg.max_requeues
+        cfg.max_requeues,
+        if keep_checkpoint { " --keep-checkpoint" } else { "" }
     );
     s
 }
@@ -70,13 +84,7 @@ pub fn script(name: &str, dir: &Path, exe: &Path, ids: &[String], cfg: &SlurmCon
 ///
 /// # Errors
 /// When the files cannot be written, or there is no run.
-pub fn write_script(
-    name: &str,
-    dir: &Path,
-    exe: &Path,
-    ids: &[String],
-    cfg: &SlurmConfig,
-) -> Result<PathBuf> {
+pub fn write_script(name: &str, dir: &Path, ids: &[String], task: Task<'_>) -> Result<PathBuf> {
     if ids.is_empty() {
         bail!("no run to submit");
     }
@@ -84,7 +92,7 @@ pub fn write_script(
     std::fs::create_dir_all(slurm.join("logs"))
         .with_context(|| format!("cannot create {}", slurm.display()))?;
     let path = slurm.join(format!("{name}.sbatch"));
-    write_atomic(&path, &script(name, dir, exe, ids, cfg))?;
+    write_atomic(&path, &script(name, dir, ids, task))?;
     Ok(path)
 }
 
@@ -131,9 +139,11 @@ mod tests {
             signal_margin: 420,
             max_requeues: 2,
             prologue: vec!["module load gcc".into()],
+            max_submit: None,
         };
         let ids = vec!["a-1".to_string(), "b'2".to_string(), "c".to_string()];
-        let s = script("study", Path::new("/sw/out"), Path::new("/bin/rrs sim"), &ids, &cfg);
+        let task = Task { exe: Path::new("/bin/rrs sim"), cfg: &cfg, keep_checkpoint: false };
+        let s = script("study", Path::new("/sw/out"), &ids, task);
         for line in [
             "#SBATCH --job-name=study",
             "#SBATCH --array=0-2%4",
@@ -155,5 +165,8 @@ mod tests {
         // Every #SBATCH line comes before the first command, as sbatch requires.
         let first_cmd = s.lines().position(|l| l.starts_with("set ")).unwrap();
         assert!(s.lines().skip(first_cmd).all(|l| !l.starts_with("#SBATCH")));
+        let keep =
+            script("study", Path::new("/sw/out"), &ids, Task { keep_checkpoint: true, ..task });
+        assert!(keep.lines().last().unwrap().ends_with("--max-requeues 2 --keep-checkpoint"));
     }
 }

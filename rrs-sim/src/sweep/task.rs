@@ -28,11 +28,12 @@ pub fn should_requeue(warned: bool, outcome: &Outcome, restarts: u32, max: u32) 
     warned && *outcome == Outcome::Interrupted && restarts < max
 }
 
-/// Runs one attempt at run `id` of the sweep folder `dir`; see the [module docs](self).
+/// Runs one attempt at run `id` of the sweep folder `dir` (deleting its checkpoint when it
+/// finishes, unless `keep_checkpoint`); see the [module docs](self).
 ///
 /// # Errors
 /// When the run failed, was stopped, is being written by another process, or cannot start.
-pub fn run_one(dir: &Path, id: &str, max_requeues: u32) -> Result<()> {
+pub fn run_one(dir: &Path, id: &str, max_requeues: u32, keep_checkpoint: bool) -> Result<()> {
     let rd = run_dir(dir, id);
     if RunState::of(&rd) == RunState::Finished {
         eprintln!("rrs-sim sweep: {id} has finished already");
@@ -65,7 +66,7 @@ pub fn run_one(dir: &Path, id: &str, max_requeues: u32) -> Result<()> {
     let status = child.wait()?;
     handle.close();
     let _ = thread.join();
-    let outcome = exec::conclude(&rd, status, stopped.load(Ordering::SeqCst))?;
+    let outcome = exec::conclude(&rd, status, stopped.load(Ordering::SeqCst), keep_checkpoint)?;
     drop(lock);
     let restarts = std::env::var("SLURM_RESTART_COUNT").ok().and_then(|s| s.parse().ok());
     let job = std::env::var("SLURM_JOB_ID").ok();
