@@ -501,7 +501,8 @@ fn only_complete_rounds_by_default() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Issue 14: runs made by different builds are not pooled silently.
+/// Issue 14: runs made by different builds are not pooled silently (nor, issue 19, runs on
+/// different CPU types).
 #[test]
 fn a_report_of_mixed_builds_is_refused_unless_allowed() {
     let d = tmp("builds");
@@ -511,11 +512,12 @@ fn a_report_of_mixed_builds_is_refused_unless_allowed() {
     for r in &m.runs {
         let path = sweep.join("runs").join(&r.id).join("summary.toml");
         let hash = if r.id == other { "00000000000000b2" } else { "00000000000000a1" };
+        let cpu = if r.id == other { "CPU with AVX-512" } else { "CPU with AVX2" };
         let mut text = std::fs::read_to_string(&path).unwrap();
         let _ = write!(
             text,
             "git_commit = \"0123456789abcdef0123456789abcdef01234567\"\ngit_dirty = false\n\
-             binary_hash = \"{hash}\"\nbinary_hashes = [\"{hash}\"]\n"
+             binary_hash = \"{hash}\"\nbinary_hashes = [\"{hash}\"]\ncpu = \"{cpu}\"\n"
         );
         std::fs::write(&path, text).unwrap();
     }
@@ -534,5 +536,15 @@ fn a_report_of_mixed_builds_is_refused_unless_allowed() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("**Mixed builds**"), "{md}");
+    // Issue 19: and of CPU types (gemm's kernels differ), on stderr and in the report.
+    let err = String::from_utf8_lossy(&o.stderr);
+    let cpus = "CPU with AVX-512: 1 runs; CPU with AVX2: 17 runs";
+    assert!(err.contains("several CPU types") && err.contains(cpus), "{err}");
+    assert!(
+        md.contains(&format!(
+            "**Mixed CPU types** (results are bit-identical only per CPU type): {cpus}"
+        )),
+        "{md}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -248,6 +248,14 @@ fn the_command_line_trains_and_resumes() {
     assert!(config.contains("algo = \"sac\"") && config.contains("hidden = [8, 8]"), "{config}");
     let summary = std::fs::read_to_string(dir.join(files::SUMMARY)).unwrap();
     assert!(summary.contains("steps = 120") && summary.contains("alpha = "), "{summary}");
+    // Issue 19: where it ran (output only: the run's id and configuration do not have it).
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    assert!(summary.contains(&format!("host = \"{}\"", host.trim())), "{summary}");
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap();
+    let model = cpuinfo.lines().find(|l| l.starts_with("model name")).unwrap();
+    let model = model.split_once(':').unwrap().1.trim();
+    assert!(summary.contains(&format!("cpu = \"{model}\"")), "{summary}");
+    assert!(!config.contains(model), "{config}");
     // Resuming a finished run does nothing more and succeeds.
     let (ok, err) = rrs_sim(&["train", "--resume", d, "--quiet"]);
     assert!(ok, "{err}");

@@ -77,6 +77,8 @@ pub struct RunData {
     /// The build that made the run: its summary's binary hash(es) and git commit, or `None`
     /// for a run made before builds were recorded (or not finished).
     pub build: Option<String>,
+    /// The CPU model that finished the run (its summary's `cpu`), when recorded.
+    pub cpu: Option<String>,
 }
 
 impl RunData {
@@ -200,6 +202,7 @@ pub fn read_run(dir: &Path, run: &Run) -> Result<RunData> {
         rows,
         learn_steps_per_s,
         build,
+        cpu: summary.as_ref().and_then(|t| t.get("cpu")?.as_str().map(str::to_string)),
     })
 }
 

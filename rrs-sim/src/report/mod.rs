@@ -9,6 +9,7 @@ pub mod aggregate;
 pub mod bootstrap;
 pub mod compare;
 pub mod data;
+pub mod machines;
 pub mod paired;
 pub mod paper;
 pub mod plots;
@@ -201,6 +202,16 @@ pub fn write(args: &ReportArgs) -> Result<String> {
              `--include-partial` counts them).\n",
             if rounds.complete.is_empty() { "none".into() } else { rounds.complete.join(", ") },
             rounds.incomplete.join(", ")
+        );
+    }
+    if let Some(list) = machines::mixed_cpu_types(&used) {
+        eprintln!(
+            "rrs-sim report: warning: the runs ran on several CPU types ({list}); gemm picks its \
+             kernels (AVX2, AVX-512) by the CPU, so results are bit-identical only per CPU type"
+        );
+        let _ = writeln!(
+            md,
+            "**Mixed CPU types** (results are bit-identical only per CPU type): {list}.\n"
         );
     }
     if builds.len() > 1 {

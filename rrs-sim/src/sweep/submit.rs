@@ -8,7 +8,7 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 
 use super::layout::{Manifest, write_atomic};
-use super::plan::{Plan, fnv1a64};
+use super::plan::Plan;
 use super::slurm::{Task, script, submit, write_script};
 
 /// Slurm's default `MaxArraySize`: array indices 0 to 1000.
@@ -68,15 +68,18 @@ pub fn check_shared(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The binary's copy in the sweep folder, `DIR/slurm/bin/rrs-sim-HASH` (FNV-1a 64 of its
-/// bytes), made when missing (a hard link where it can be, so that a rebuild leaves the
-/// running sweep's binary alone), and its hash; recorded in `DIR/slurm/binary.tsv`.
+/// The binary's copy in the sweep folder, `DIR/slurm/bin/rrs-sim-HASH` (its fingerprint, the
+/// `binary_hash` that runs' summaries record), made when missing (a hard link where it can be,
+/// so that a rebuild leaves the running sweep's binary alone), and its hash; recorded in
+/// `DIR/slurm/binary.tsv`.
 ///
 /// # Errors
 /// When the binary cannot be read or copied.
 fn stage_binary(dir: &Path, exe: &Path, write: bool) -> Result<(PathBuf, String)> {
-    let bytes = std::fs::read(exe).with_context(|| format!("cannot read {}", exe.display()))?;
-    let hash = format!("{:016x}", fnv1a64(&bytes));
+    let hash = crate::train::provenance::current().binary_hash.clone();
+    if hash == "unknown" {
+        bail!("cannot read {}", exe.display());
+    }
     let bin = dir.join("slurm").join("bin");
     let copy = bin.join(format!("rrs-sim-{hash}"));
     if write && !copy.exists() {
@@ -88,7 +91,7 @@ fn stage_binary(dir: &Path, exe: &Path, write: bool) -> Result<(PathBuf, String)
             std::fs::rename(&tmp, &copy)
                 .with_context(|| format!("cannot write {}", copy.display()))?;
         }
-        let record = bin.join("..").join("binary.tsv");
+        let record = dir.join("slurm").join("binary.tsv");
         let mut lines = std::fs::read_to_string(&record).unwrap_or_default();
         lines.push_str(&format!("{hash}\t{}\t{}\n", copy.display(), exe.display()));
         write_atomic(&record, &lines)?;

@@ -191,11 +191,20 @@ fn drive(
             fmt_duration(left)
         )
     };
+    // Each checkpoint's size and time are logged: what a Slurm sweep's `signal-margin` must
+    // leave room for.
     let save = |st: &mut TrainState, wall_now: f64| -> Result<(), String> {
         let saved_wall = st.wall_s;
         st.wall_s = wall_now;
-        let result = checkpoint::save(dir.join(files::CHECKPOINT), st).map_err(|e| e.to_string());
+        let t = Instant::now();
+        let path = dir.join(files::CHECKPOINT);
+        let result = checkpoint::save(&path, st).map_err(|e| e.to_string());
         st.wall_s = saved_wall;
+        if result.is_ok() {
+            let mb = std::fs::metadata(&path).map_or(0.0, |m| m.len() as f64 / 1e6);
+            let secs = t.elapsed().as_secs_f64();
+            log(&format!("checkpoint at step {}: {mb:.1} MB in {secs:.2} s", st.step));
+        }
         result
     };
     log(&format!(

@@ -30,6 +30,21 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
+/// The CPU model of this machine (`model name` of `/proc/cpuinfo`), or `unknown`. gemm picks
+/// its kernels (AVX2, AVX-512) by the CPU at run time, so results are bit-identical only per
+/// CPU type: the summary records it beside the build.
+pub fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines().find_map(|l| {
+                let (key, value) = l.split_once(':')?;
+                (key.trim() == "model name").then(|| value.trim().to_string())
+            })
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
 /// This process's build (computed once).
 pub fn current() -> &'static Build {
     static BUILD: OnceLock<Build> = OnceLock::new();

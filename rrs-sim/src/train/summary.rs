@@ -51,6 +51,12 @@ pub struct Summary {
     /// The fingerprints of every distinct binary that worked on the run (more than one when it
     /// was resumed by another build: its numbers mix builds).
     pub binary_hashes: Vec<String>,
+    /// The host that finished the run (output only: not part of its configuration or id).
+    #[serde(default)]
+    pub host: String,
+    /// Its CPU model ([`super::provenance::cpu_model`]): results are bit-identical per CPU type.
+    #[serde(default)]
+    pub cpu: String,
 }
 
 impl Summary {
@@ -85,6 +91,8 @@ impl Summary {
             git_dirty: build.git_dirty,
             binary_hash: build.binary_hash.clone(),
             binary_hashes: st.builds.iter().map(|b| b.binary_hash.clone()).collect(),
+            host: super::lock::host_name(),
+            cpu: super::provenance::cpu_model(),
         }
     }
 
