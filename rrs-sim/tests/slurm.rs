@@ -341,15 +341,19 @@ fn a_time_limit_stops_requeues_and_resumes_the_run_exactly() {
         assert!(o.status.success(), "scancel {args:?}: {}", text(&o));
     }
     let t0 = Instant::now();
+    let mut hurried = false;
     while !run.join("summary.toml").exists() {
         let st = cluster.cmd(bin).args(["sweep", "--status", out.to_str().unwrap()]).output();
         let st = text(&st.unwrap());
-        // Slurm makes a requeued job wait about two minutes (its EligibleTime): start it now.
+        // Slurm makes a requeued job wait about two minutes (its EligibleTime): start it in 3 s
+        // instead (not at once: a start within the second of the requeue finds the job's
+        // credential revoked, and slurmd refuses it).
         let show = cluster.cmd("scontrol").args(["show", "job", &task]).output().unwrap();
-        if text(&show).contains("Reason=BeginTime") {
-            let now = ["update", &format!("JobId={task}"), "StartTime=now"];
-            let o = cluster.cmd("scontrol").args(now).output().unwrap();
+        if !hurried && text(&show).contains("Reason=BeginTime") {
+            let soon = ["update", &format!("JobId={task}"), "StartTime=now+3"];
+            let o = cluster.cmd("scontrol").args(soon).output().unwrap();
             assert!(o.status.success(), "scontrol update: {}", text(&o));
+            hurried = true;
         }
         assert!(!st.contains("failed") && !st.contains("died"), "{st}\n{}", cluster.logs());
         assert!(
