@@ -8,6 +8,7 @@ pub mod exec;
 pub mod layout;
 pub mod local;
 pub mod plan;
+pub mod progress;
 pub mod queue;
 pub mod slurm;
 pub mod status;

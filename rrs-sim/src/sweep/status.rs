@@ -1,6 +1,7 @@
 //! `rrs-sim sweep --status DIR`: where each run stands, from its folder (files, lock, log) and,
 //! for a Slurm sweep, from Slurm ([`super::queue`]): one line per run with its state, last
-//! step, attempts, Slurm's word for its latest task and the last error line of its log.
+//! step, attempts, Slurm's word for its latest task and the last error line of its log, after
+//! a line of rounds done and time left ([`super::progress`]).
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -113,6 +114,9 @@ pub fn status(dir: &Path) -> Result<(Vec<RunStatus>, Result<Option<QueueView>>)>
 pub fn status_text(dir: &Path) -> Result<String> {
     let (runs, queue) = status(dir)?;
     let mut s = String::new();
+    if let Some(line) = super::progress::line(dir) {
+        let _ = writeln!(s, "{line}");
+    }
     match &queue {
         Ok(None) => {}
         Ok(Some(q)) => {
