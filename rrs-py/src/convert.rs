@@ -1,0 +1,125 @@
+//! NumPy arrays in and out: the accepted dtypes and shapes, conversion to the shaper's reward
+//! type with its range checks, and rrs errors as Python exceptions.
+
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use rrs_core::{Error, Real};
+
+/// rrs-core's error as a `ValueError` with its message.
+pub fn value_error(e: Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Rewards taken from a NumPy array, as `f64` (exact for float32 and float64), and whether the
+/// array was float32 (the result comes back in the input's dtype).
+pub struct Input {
+    /// The values, in order.
+    pub values: Vec<f64>,
+    /// The input's dtype was float32.
+    pub f32: bool,
+}
+
+/// Reads a 1-D, non-empty float32 or float64 array.
+///
+/// # Errors
+/// `TypeError` for anything else than such an array (a list, a float, another dtype),
+/// `ValueError` for another number of dimensions or an empty array.
+pub fn read(rewards: &Bound<'_, PyAny>) -> PyResult<Input> {
+    let Ok(array) = rewards.cast::<PyUntypedArray>() else {
+        let kind = rewards.get_type().name()?;
+        return Err(PyTypeError::new_err(format!(
+            "rewards must be a numpy.ndarray of float32 or float64, not {kind} (use np.asarray)"
+        )));
+    };
+    if array.ndim() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "rewards must be a 1-D array, got shape {:?} (use .ravel())",
+            array.shape()
+        )));
+    }
+    if array.len() == 0 {
+        return Err(PyValueError::new_err("rewards is an empty array"));
+    }
+    if let Ok(a) = array.cast::<PyArray1<f32>>() {
+        let values = a.readonly().as_array().iter().map(|&x| f64::from(x)).collect();
+        return Ok(Input { values, f32: true });
+    }
+    if let Ok(a) = array.cast::<PyArray1<f64>>() {
+        let values = a.readonly().as_array().to_vec();
+        return Ok(Input { values, f32: false });
+    }
+    Err(PyTypeError::new_err(format!(
+        "rewards must have dtype float32 or float64, not {}",
+        array.dtype()
+    )))
+}
+
+/// Converts exactly where the type can hold the value: NaN and infinities give
+/// [`Error::NonFinite`] (rrs-core's message), a finite value beyond the type's range
+/// `OutOfRange` with the range; float64 to float32 rounds to nearest.
+pub fn to_reward<T: Real>(values: &[f64]) -> Result<Vec<T>, String> {
+    let (lo, hi) = (T::MIN.to_f64(), T::MAX.to_f64());
+    values
+        .iter()
+        .map(|&x| {
+            if !x.is_finite() {
+                Err(Error::NonFinite.to_string())
+            } else if x < lo || x > hi {
+                Err(format!("reward {x} is outside the range of {} [{lo}, {hi}]", T::NAME))
+            } else {
+                Ok(T::from_f64(x))
+            }
+        })
+        .collect()
+}
+
+/// A result array in the input's dtype.
+pub fn write<'py, T: Real>(py: Python<'py>, values: &[T], f32: bool) -> Bound<'py, PyAny> {
+    if f32 {
+        PyArray1::from_vec(py, values.iter().map(|v| v.to_f64() as f32).collect()).into_any()
+    } else {
+        PyArray1::from_vec(py, values.iter().map(|v| v.to_f64()).collect()).into_any()
+    }
+}
+
+/// The reward types, by their Python names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DType {
+    /// `"float32"`.
+    F32,
+    /// `"float64"`.
+    F64,
+    /// `"i16f16"`: Q16.16 fixed point, as firmware without an FPU runs it.
+    I16F16,
+    /// `"i32f32"`: Q32.32 fixed point.
+    I32F32,
+}
+
+impl DType {
+    /// From the Python name.
+    ///
+    /// # Errors
+    /// `ValueError` naming the accepted ones.
+    pub fn parse(name: &str) -> PyResult<Self> {
+        match name {
+            "float32" => Ok(Self::F32),
+            "float64" => Ok(Self::F64),
+            "i16f16" => Ok(Self::I16F16),
+            "i32f32" => Ok(Self::I32F32),
+            _ => Err(PyValueError::new_err(format!(
+                "dtype must be 'float32', 'float64', 'i16f16' or 'i32f32', not {name:?}"
+            ))),
+        }
+    }
+
+    /// The Python name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::F32 => "float32",
+            Self::F64 => "float64",
+            Self::I16F16 => "i16f16",
+            Self::I32F32 => "i32f32",
+        }
+    }
+}

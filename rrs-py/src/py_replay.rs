@@ -1,0 +1,229 @@
+//! `rrs.ReplayStats`: rrs-std's exact replay statistics and batch shaper for Python.
+
+use std::path::PathBuf;
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
+use rrs_core::Real;
+use rrs_core::fixed::types::{I16F16, I32F32};
+use serde::{Deserialize, Serialize};
+
+use crate::convert::{DType, read, to_reward, write};
+use crate::options::{Options, summary_dict};
+use crate::persist;
+use crate::replay::Replay;
+use crate::spec::VariantCode;
+
+/// The statistics in their reward type.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum AnyReplay {
+    /// float32 (what a replay buffer stores).
+    F32(Replay<f32>),
+    /// float64.
+    F64(Replay<f64>),
+    /// Q16.16.
+    I16F16(Replay<I16F16>),
+    /// Q32.32.
+    I32F32(Replay<I32F32>),
+}
+
+macro_rules! each {
+    ($e:expr, $s:ident => $body:expr) => {
+        match $e {
+            AnyReplay::F32($s) => $body,
+            AnyReplay::F64($s) => $body,
+            AnyReplay::I16F16($s) => $body,
+            AnyReplay::I32F32($s) => $body,
+        }
+    };
+}
+
+impl AnyReplay {
+    fn dtype(&self) -> DType {
+        match self {
+            Self::F32(_) => DType::F32,
+            Self::F64(_) => DType::F64,
+            Self::I16F16(_) => DType::I16F16,
+            Self::I32F32(_) => DType::I32F32,
+        }
+    }
+}
+
+/// Exact statistics of a ring buffer's last `capacity` rewards, and the shaping of sampled
+/// batches with them (rrs-std's `ReplayStats` and `BatchShaper`).
+#[pyclass(module = "rrs._rrs", name = "ReplayStats")]
+pub struct ReplayStats {
+    inner: AnyReplay,
+}
+
+#[pymethods]
+impl ReplayStats {
+    #[new]
+    #[pyo3(signature = (capacity, dtype = "float32", *, variant = "rrs", alpha = None,
+        alpha_window = 100_000, alpha_min = 0.5, alpha_max = 1.0, scale = "max", eps = None,
+        activation = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        capacity: u64,
+        dtype: &str,
+        variant: &str,
+        alpha: Option<&Bound<'_, PyAny>>,
+        alpha_window: u32,
+        alpha_min: f64,
+        alpha_max: f64,
+        scale: &str,
+        eps: Option<f64>,
+        activation: Option<&str>,
+    ) -> PyResult<Self> {
+        let dtype = DType::parse(dtype)?;
+        let variant = VariantCode::parse(variant).map_err(PyValueError::new_err)?;
+        let options = Options { alpha, alpha_window, alpha_min, alpha_max, scale, eps, activation };
+        let spec = options.spec(dtype)?;
+        let capacity = usize::try_from(capacity).unwrap_or(usize::MAX);
+        let inner = match dtype {
+            DType::F32 => Replay::new(capacity, spec, variant).map(AnyReplay::F32),
+            DType::F64 => Replay::new(capacity, spec, variant).map(AnyReplay::F64),
+            DType::I16F16 => Replay::new(capacity, spec, variant).map(AnyReplay::I16F16),
+            DType::I32F32 => Replay::new(capacity, spec, variant).map(AnyReplay::I32F32),
+        }
+        .map_err(PyValueError::new_err)?;
+        Ok(Self { inner })
+    }
+
+    /// Stores every reward (1-D float32/float64 array) in order, evicting the oldest once
+    /// full, with one step of the alpha rule after each. On error nothing changes.
+    fn push(&mut self, py: Python<'_>, rewards: &Bound<'_, PyAny>) -> PyResult<()> {
+        let input = read(rewards)?;
+        each!(&mut self.inner, s => py.detach(|| -> Result<(), String> {
+            let v = to_reward(&input.values)?;
+            s.push(&v).map_err(|e| e.to_string())
+        }))
+        .map_err(PyValueError::new_err)
+    }
+
+    /// Sampled rewards shaped with the statistics and alpha now, in the input's dtype;
+    /// changes nothing.
+    fn shape<'py>(
+        &self,
+        py: Python<'py>,
+        rewards: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let input = read(rewards)?;
+        each!(&self.inner, s => {
+            let out = py.detach(|| -> Result<_, String> {
+                let mut v = to_reward(&input.values)?;
+                s.shape(&mut v).map_err(|e| e.to_string())?;
+                Ok(v)
+            }).map_err(PyValueError::new_err)?;
+            Ok(write(py, &out, input.f32))
+        })
+    }
+
+    /// count, mean, std (population), min and max of the rewards held, or None when empty.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        each!(&self.inner, s => summary_dict(py, s.summary()))
+    }
+
+    /// The rewards held, oldest first (float64 for the fixed-point types).
+    fn values<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let f32 = self.inner.dtype() == DType::F32;
+        each!(&self.inner, s => {
+            let v: Vec<_> = s.stats().iter_oldest_first().collect();
+            write(py, &v, f32)
+        })
+    }
+
+    /// Forgets every reward and restarts the alpha rule.
+    fn clear(&mut self) {
+        each!(&mut self.inner, s => s.clear());
+    }
+
+    fn __len__(&self) -> usize {
+        each!(&self.inner, s => s.stats().len())
+    }
+
+    /// The largest number of rewards held.
+    #[getter]
+    fn capacity(&self) -> usize {
+        each!(&self.inner, s => s.stats().capacity())
+    }
+
+    /// The ring position the next reward goes to (the oldest reward's once full).
+    #[getter]
+    fn head(&self) -> usize {
+        each!(&self.inner, s => s.stats().head())
+    }
+
+    /// The current alpha, None for the variants without one.
+    #[getter]
+    fn alpha(&self) -> Option<f64> {
+        each!(&self.inner, s => s.alpha().map(Real::to_f64))
+    }
+
+    /// "rrs", "normalize", "centering" or "none".
+    #[getter]
+    fn variant(&self) -> &'static str {
+        each!(&self.inner, s => s.variant().name())
+    }
+
+    /// The reward type: "float32", "float64", "i16f16" or "i32f32".
+    #[getter]
+    fn dtype(&self) -> &'static str {
+        self.inner.dtype().name()
+    }
+
+    /// The state as bytes (rrs-std's checkpoint format); `ReplayStats.from_bytes` restores it.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        Ok(PyBytes::new(py, &persist::to_bytes(&self.inner)?))
+    }
+
+    /// Statistics from `to_bytes`'s bytes; they continue bit-identically.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Self::restored(persist::from_bytes(data)?)
+    }
+
+    /// Writes the state to a file (atomically).
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        persist::save(path, &self.inner)
+    }
+
+    /// Statistics from a file written by `save`.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Self::restored(persist::load(path)?)
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let from_bytes = py.get_type::<Self>().getattr("from_bytes")?;
+        (from_bytes, (self.to_bytes(py)?,)).into_pyobject(py)
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        each!(&self.inner, s => format!(
+            "rrs.ReplayStats(capacity={}, dtype='{}', variant='{}', len={})",
+            s.stats().capacity(),
+            self.inner.dtype().name(),
+            s.variant().name(),
+            s.stats().len(),
+        ))
+    }
+}
+
+impl ReplayStats {
+    fn restored(inner: AnyReplay) -> PyResult<Self> {
+        let inner = match inner {
+            AnyReplay::F32(s) => s.restore().map(AnyReplay::F32),
+            AnyReplay::F64(s) => s.restore().map(AnyReplay::F64),
+            AnyReplay::I16F16(s) => s.restore().map(AnyReplay::I16F16),
+            AnyReplay::I32F32(s) => s.restore().map(AnyReplay::I32F32),
+        }
+        .map_err(PyValueError::new_err)?;
+        Ok(Self { inner })
+    }
+}
