@@ -1,0 +1,121 @@
+"""``RRSReplayBuffer``: Stable-Baselines3's ``ReplayBuffer`` with RRS.
+
+The buffer stores raw rewards, as SB3's does, and keeps rrs-std's exact statistics of the
+rewards it holds (rewards that the ring overwrites leave them). Sampled rewards are shaped
+with the statistics and alpha of that moment, as rrs-std's learner step does:
+
+>>> from stable_baselines3 import TD3                         # doctest: +SKIP
+>>> from rrs.sb3 import RRSReplayBuffer
+>>> model = TD3("MlpPolicy", "Hopper-v5", replay_buffer_class=RRSReplayBuffer,
+...             replay_buffer_kwargs={"alpha": "auto"})        # doctest: +SKIP
+
+Also usable wherever SB3-style buffers are built by hand (CleanRL):
+``RRSReplayBuffer(buffer_size, observation_space, action_space, device, n_envs=...,
+handle_timeout_termination=False, alpha=1.0)``.
+"""
+
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
+from stable_baselines3.common.vec_env import VecNormalize
+
+from rrs._rrs import ReplayStats
+
+__all__ = ["RRSReplayBuffer"]
+
+
+class RRSReplayBuffer(ReplayBuffer):
+    """SB3's ``ReplayBuffer`` whose sampled rewards are shaped by RRS.
+
+    The first arguments are SB3's. The RRS options: ``variant`` (``"rrs"``, ``"normalize"``,
+    ``"centering"``, ``"none"``), ``alpha`` (``"auto"`` or a number), ``alpha_window``,
+    ``alpha_min``, ``alpha_max``, ``scale``, ``eps``, ``activation`` (see
+    :class:`rrs.ReplayStats`). ``self.rrs_stats`` holds the statistics: their capacity is
+    ``buffer_size * n_envs`` rewards, pushed in the order SB3 stores them, so they are always
+    those of the rewards the buffer holds. The alpha rule steps once per reward stored.
+
+    Rewards that are NaN or infinite are refused with ``ValueError`` before anything is
+    stored. ``VecNormalize`` with ``norm_reward=True`` cannot be combined with it (RRS shapes
+    raw rewards). Pickles (and so ``model.save_replay_buffer``) with its statistics.
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: Union[th.device, str] = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        *,
+        variant: str = "rrs",
+        alpha: Union[str, float] = "auto",
+        alpha_window: int = 100_000,
+        alpha_min: float = 0.5,
+        alpha_max: float = 1.0,
+        scale: str = "max",
+        eps: Optional[float] = None,
+        activation: Optional[str] = None,
+    ) -> None:
+        # The statistics first: bad options fail before SB3 allocates the arrays.
+        stats = ReplayStats(
+            max(buffer_size // n_envs, 1) * n_envs,
+            "float32",
+            variant=variant,
+            alpha=alpha,
+            alpha_window=alpha_window,
+            alpha_min=alpha_min,
+            alpha_max=alpha_max,
+            scale=scale,
+            eps=eps,
+            activation=activation,
+        )
+        super().__init__(
+            buffer_size,
+            observation_space,
+            action_space,
+            device=device,
+            n_envs=n_envs,
+            optimize_memory_usage=optimize_memory_usage,
+            handle_timeout_termination=handle_timeout_termination,
+        )
+        assert stats.capacity == self.buffer_size * self.n_envs
+        self.rrs_stats = stats
+
+    def add(
+        self,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: List[Dict[str, Any]],
+    ) -> None:
+        # The rewards as SB3 stores them (float32, one per environment): statistics first, so
+        # that a refused reward leaves both untouched.
+        rewards = np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
+        self.rrs_stats.push(rewards)
+        super().add(obs, next_obs, action, reward, done, infos)
+
+    def _get_samples(
+        self, batch_inds: np.ndarray, env: Optional[VecNormalize] = None
+    ) -> ReplayBufferSamples:
+        if env is not None and getattr(env, "norm_reward", False):
+            raise ValueError(
+                "RRSReplayBuffer shapes raw rewards: use VecNormalize(norm_reward=False)"
+            )
+        samples = super()._get_samples(batch_inds, env)
+        raw = samples.rewards.detach().cpu().numpy().ravel()
+        shaped = self.rrs_stats.shape(raw)
+        rewards = th.as_tensor(shaped.reshape(-1, 1), device=samples.rewards.device)
+        return samples._replace(rewards=rewards)
+
+    def reset(self) -> None:
+        super().reset()
+        if hasattr(self, "rrs_stats"):
+            self.rrs_stats.clear()
