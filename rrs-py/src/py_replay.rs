@@ -52,6 +52,19 @@ impl AnyReplay {
 
 /// Exact statistics of a ring buffer's last `capacity` rewards, and the shaping of sampled
 /// batches with them (rrs-std's `ReplayStats` and `BatchShaper`).
+///
+/// `ReplayStats(capacity, dtype="float32", *, variant="rrs", alpha="auto", ...)`: `push`
+/// stores rewards in arrival order (the oldest evicted once full), one alpha-rule step each;
+/// `shape` maps sampled rewards with the statistics now.
+///
+/// ```text
+/// >>> import numpy as np, rrs
+/// >>> stats = rrs.ReplayStats(3, alpha=1.0)
+/// >>> stats.push(np.array([10.0, 1.0, 2.0, 3.0], dtype=np.float32))
+/// >>> stats.summary()["max"], len(stats), stats.values()
+/// (3.0, 3, array([1., 2., 3.], dtype=float32))
+///
+/// ```
 #[pyclass(module = "rrs._rrs", name = "ReplayStats")]
 pub struct ReplayStats {
     inner: AnyReplay,

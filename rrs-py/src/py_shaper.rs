@@ -52,6 +52,22 @@ impl AnyStream {
 }
 
 /// Rational Reward Shaping for one reward stream (rrs-core's shaper).
+///
+/// `Shaper(dtype="float32", *, alpha="auto", alpha_window=100000, alpha_min=0.5,
+/// alpha_max=1.0, scale="max", eps=None, activation=None, window=None)`: statistics of every
+/// reward observed, or exact ones of the last `window`; methods take 1-D float32/float64
+/// arrays and return the input's dtype.
+///
+/// ```text
+/// >>> import numpy as np, rrs
+/// >>> s = rrs.Shaper("float64", alpha=1.0, window=100)
+/// >>> s.observe(np.array([1.0, 2.0, 3.0]))
+/// >>> s.shape(np.array([1.0, 3.0])).round(4)
+/// array([0.2255, 0.509 ])
+/// >>> s.summary()["mean"], s.count
+/// (2.0, 3)
+///
+/// ```
 #[pyclass(module = "rrs._rrs", name = "Shaper")]
 pub struct Shaper {
     inner: AnyStream,
