@@ -2,6 +2,8 @@
 
 1. ``sample(256)`` of RRSReplayBuffer against SB3's ReplayBuffer, both holding 10^6 Hopper-v5
    shaped transitions (goal: at most 5% slower).
+   Also the same RRS buffer sampled with its shaping hook removed, which isolates what RRS
+   adds from the memory layout of two different 10^6-transition buffers.
 2. The statistics' update per ``add``: rrs-std's exact statistics under eviction
    (``ReplayStats.push`` of one reward) against the paper's method, recomputing mean, std, min
    and max over the buffer's 10^6 rewards (goal: at least 1000x faster).
@@ -24,11 +26,11 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from rrs.sb3 import RRSReplayBuffer
 
 
-def filled(cls, size, rng):
+def filled(cls, size, rng, **kwargs):
     """A full buffer of `size` transitions (written directly: only sampling is timed)."""
     obs = spaces.Box(-np.inf, np.inf, (11,), np.float32)
     act = spaces.Box(-1.0, 1.0, (3,), np.float32)
-    buf = cls(size, obs, act, device="cpu", n_envs=1)
+    buf = cls(size, obs, act, device="cpu", n_envs=1, **kwargs)
     buf.observations[:] = rng.normal(size=buf.observations.shape)
     buf.next_observations[:] = rng.normal(size=buf.next_observations.shape)
     buf.actions[:] = rng.uniform(-1, 1, size=buf.actions.shape)
@@ -38,6 +40,15 @@ def filled(cls, size, rng):
         buf.rrs_stats.push(buf.rewards.ravel())
     buf.pos, buf.full = 0, True
     return buf
+
+
+def unhooked(fn, hook):
+    """`fn()` with RRSReplayBuffer's reward hook replaced by SB3's identity."""
+    RRSReplayBuffer._normalize_reward = lambda self, reward, env=None: reward
+    try:
+        return fn()
+    finally:
+        RRSReplayBuffer._normalize_reward = hook
 
 
 def per_call(fn, calls):
@@ -70,7 +81,13 @@ def main():
     print(f"sample(256) at {args.size} transitions (median of {args.rounds} rounds)")
     print(f"  SB3 ReplayBuffer     {t_sb3 * 1e6:9.1f} us")
     print(f"  RRSReplayBuffer      {t_rrs * 1e6:9.1f} us   ratio {t_rrs / t_sb3:.3f} (goal <= 1.05)")
-
+    # The same RRS buffer (the same memory) sampled without its shaping hook: what RRS adds.
+    plain = lambda: ReplayBuffer.sample(rrs_buf, 256)  # noqa: E731
+    hook = RRSReplayBuffer._normalize_reward
+    t_rrs2, t_plain = alternate(
+        lambda: rrs_buf.sample(256), lambda: unhooked(plain, hook), 300, args.rounds
+    )
+    print(f"  same RRS buffer, no shaping {t_plain * 1e6:6.1f} us   RRS {t_rrs2 * 1e6:.1f} us: ratio {t_rrs2 / t_plain:.3f}")
     stats = rrs_buf.rrs_stats
     rewards = rrs_buf.rewards
     one = np.array([0.5], dtype=np.float32)

@@ -123,3 +123,16 @@ impl DType {
         }
     }
 }
+
+/// Batches at least this long are processed with the GIL released; for shorter ones releasing
+/// and re-acquiring it costs more than the work (a single reward's push is about a microsecond).
+pub const DETACH_MIN: usize = 64;
+
+/// Runs `f` with the GIL released when the batch has [`DETACH_MIN`] rewards or more.
+pub fn run<R, F>(py: Python<'_>, len: usize, f: F) -> R
+where
+    F: pyo3::marker::Ungil + FnOnce() -> R,
+    R: pyo3::marker::Ungil,
+{
+    if len >= DETACH_MIN { py.detach(f) } else { f() }
+}

@@ -108,7 +108,7 @@ impl ReplayStats {
     /// full, with one step of the alpha rule after each. On error nothing changes.
     fn push(&mut self, py: Python<'_>, rewards: &Bound<'_, PyAny>) -> PyResult<()> {
         let input = read(rewards)?;
-        each!(&mut self.inner, s => py.detach(|| -> Result<(), String> {
+        each!(&mut self.inner, s => crate::convert::run(py, input.values.len(), || -> Result<(), String> {
             let v = to_reward(&input.values)?;
             s.push(&v).map_err(|e| e.to_string())
         }))
@@ -124,7 +124,7 @@ impl ReplayStats {
     ) -> PyResult<Bound<'py, PyAny>> {
         let input = read(rewards)?;
         each!(&self.inner, s => {
-            let out = py.detach(|| -> Result<_, String> {
+            let out = crate::convert::run(py, input.values.len(), || -> Result<_, String> {
                 let mut v = to_reward(&input.values)?;
                 s.shape(&mut v).map_err(|e| e.to_string())?;
                 Ok(v)

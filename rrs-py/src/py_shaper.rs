@@ -116,7 +116,7 @@ impl Shaper {
     /// step of the alpha rule each. On error nothing changes.
     fn observe(&mut self, py: Python<'_>, rewards: &Bound<'_, PyAny>) -> PyResult<()> {
         let input = read(rewards)?;
-        each!(&mut self.inner, s => py.detach(|| -> Result<(), String> {
+        each!(&mut self.inner, s => crate::convert::run(py, input.values.len(), || -> Result<(), String> {
             let v = to_reward(&input.values)?;
             s.observe(&v).map_err(|e| e.to_string())
         }))
@@ -132,7 +132,7 @@ impl Shaper {
     ) -> PyResult<Bound<'py, PyAny>> {
         let input = read(rewards)?;
         each!(&self.inner, s => {
-            let out = py.detach(|| -> Result<_, String> {
+            let out = crate::convert::run(py, input.values.len(), || -> Result<_, String> {
                 let mut v = to_reward(&input.values)?;
                 s.shape(&mut v).map_err(|e| e.to_string())?;
                 Ok(v)
@@ -150,7 +150,7 @@ impl Shaper {
     ) -> PyResult<Bound<'py, PyAny>> {
         let input = read(rewards)?;
         each!(&mut self.inner, s => {
-            let out = py.detach(|| -> Result<_, String> {
+            let out = crate::convert::run(py, input.values.len(), || -> Result<_, String> {
                 let mut v = to_reward(&input.values)?;
                 s.step(&mut v).map_err(|e| e.to_string())?;
                 Ok(v)

@@ -36,7 +36,7 @@ class Shaper:
     same dtype; rewards are converted to the shaper's ``dtype`` (float64 to float32 rounds
     to nearest; fixed point refuses values outside its range). NaN, infinite, out-of-range
     rewards raise ``ValueError`` and change nothing; other dtypes and non-arrays raise
-    ``TypeError``. The GIL is released while shaping.
+    ``TypeError``. The GIL is released for batches of 64 rewards or more.
 
     >>> import numpy as np, rrs
     >>> s = rrs.Shaper("float64", alpha=1.0, window=100)

@@ -109,11 +109,15 @@ class RRSReplayBuffer(ReplayBuffer):
             raise ValueError(
                 "RRSReplayBuffer shapes raw rewards: use VecNormalize(norm_reward=False)"
             )
-        samples = super()._get_samples(batch_inds, env)
-        raw = samples.rewards.detach().cpu().numpy().ravel()
-        shaped = self.rrs_stats.shape(raw)
-        rewards = th.as_tensor(shaped.reshape(-1, 1), device=samples.rewards.device)
-        return samples._replace(rewards=rewards)
+        # SB3's sampling, whose reward hook (below) shapes the sampled raw rewards.
+        return super()._get_samples(batch_inds, env)
+
+    def _normalize_reward(  # type: ignore[override]
+        self, reward: np.ndarray, env: Optional[VecNormalize] = None
+    ) -> np.ndarray:
+        """The sampled raw rewards (float32, ``(batch, 1)``) shaped with the statistics now,
+        before SB3 turns them into a tensor."""
+        return self.rrs_stats.shape(reward.ravel()).reshape(reward.shape)
 
     def reset(self) -> None:
         super().reset()

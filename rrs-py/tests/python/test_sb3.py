@@ -7,6 +7,7 @@ Needs torch and stable-baselines3 (scripts/setup installs them into the test ven
 RRS_REQUIRE_SB3=1 (scripts/test sets it) a missing SB3 fails the run instead of skipping."""
 
 import os
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -20,7 +21,6 @@ else:
 
 import torch  # noqa: E402
 from stable_baselines3 import TD3  # noqa: E402
-from stable_baselines3.common.buffers import ReplayBuffer  # noqa: E402
 
 from rrs.sb3 import RRSReplayBuffer  # noqa: E402
 
@@ -47,7 +47,8 @@ def check_samples(buf, seed, alpha):
     rng = np.random.default_rng(seed)
     inds = rng.integers(0, buf.buffer_size if buf.full else buf.pos, 256)
     np.random.seed(seed)
-    raw = ReplayBuffer._get_samples(buf, inds).rewards.numpy().ravel()
+    with mock.patch.object(buf, "_normalize_reward", lambda r, env=None: r):
+        raw = buf._get_samples(inds).rewards.numpy().ravel()  # SB3's own, unshaped
     np.random.seed(seed)
     shaped = buf._get_samples(inds).rewards.numpy().ravel()
     np.testing.assert_array_equal(shaped, buf.rrs_stats.shape(raw))
