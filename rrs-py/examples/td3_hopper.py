@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from stable_baselines3 import TD3
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
 
 from rrs.sb3 import RRSReplayBuffer
 
@@ -38,7 +39,7 @@ def main():
     model.learn(args.steps, progress_bar=False)
     stats = model.replay_buffer.rrs_stats
     print("buffer rewards:", {k: round(v, 4) for k, v in stats.summary().items()}, "alpha", stats.alpha)
-    mean, std = evaluate_policy(model, gym.make("Hopper-v5"), n_eval_episodes=5)
+    mean, std = evaluate_policy(model, Monitor(gym.make("Hopper-v5")), n_eval_episodes=5)
     print(f"evaluation return after {args.steps} steps: {mean:.1f} +- {std:.1f}")
     if args.out:
         model.save(f"{args.out}/td3")
