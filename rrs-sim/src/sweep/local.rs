@@ -17,7 +17,7 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 
-use super::exec::{Outcome, RunRecord, Start, command, conclude};
+use super::exec::{Attempt, Busy, Outcome, RunRecord, Start, command, conclude};
 use super::layout::{Manifest, RunState, last_step, run_dir};
 
 /// How progress is shown.
@@ -57,6 +57,8 @@ pub struct Summary {
     pub interrupted: Vec<String>,
     /// Runs whose attempt failed, and why.
     pub failed: Vec<(String, String)>,
+    /// Runs that another live process was writing (their lock's message): left to it.
+    pub busy: Vec<(String, String)>,
     /// Runs not started because of Ctrl-C.
     pub not_started: usize,
 }
@@ -72,7 +74,8 @@ struct Shared {
     running: HashMap<String, u32>,
 }
 
-/// Runs every unfinished run of the sweep in `dir` with `workers` worker processes.
+/// Runs every unfinished run of the sweep in `dir` with `workers` worker processes (a finished
+/// run's checkpoint is deleted unless `keep_checkpoints`).
 /// `stop` counts Ctrl-Cs (the caller's handler increments it): at 1 the training processes get
 /// SIGINT and no more runs start, at 2 or more SIGKILL.
 ///
@@ -85,6 +88,7 @@ pub fn run(
     workers: usize,
     stop: &Arc<AtomicUsize>,
     progress: Progress,
+    keep_checkpoints: bool,
 ) -> Result<Summary> {
     let mut summary = Summary::default();
     let mut queue = VecDeque::new();
@@ -109,7 +113,7 @@ pub fn run(
         .map(|_| {
             let (shared, tx, stop, dir) =
                 (shared.clone(), tx.clone(), stop.clone(), dir.to_owned());
-            std::thread::spawn(move || worker(&dir, &shared, &tx, &stop))
+            std::thread::spawn(move || worker(&dir, &shared, &tx, &stop, keep_checkpoints))
         })
         .collect();
     drop(tx);
@@ -125,6 +129,7 @@ pub fn run(
                     Outcome::Finished => summary.finished.push(id),
                     Outcome::Interrupted => summary.interrupted.push(id),
                     Outcome::Failed(why) => summary.failed.push((id, why)),
+                    Outcome::Busy(why) => summary.busy.push((id, why)),
                 }
             }
             Ok(Err(e)) => {
@@ -168,6 +173,7 @@ fn worker(
     shared: &Mutex<Shared>,
     tx: &mpsc::Sender<Result<Event>>,
     stop: &AtomicUsize,
+    keep_checkpoints: bool,
 ) {
     loop {
         let mut guard = shared.lock().expect("the sweep's state is poisoned");
@@ -176,12 +182,20 @@ fn worker(
         }
         let Some((id, record)) = guard.queue.pop_front() else { return };
         let rd = run_dir(dir, &id);
-        let (mut cmd, start) = match command(&record, &rd) {
+        let Attempt { mut cmd, start, lock } = match command(&record, &rd) {
             Ok(c) => c,
-            Err(e) => {
-                let _ = tx.send(Err(e));
-                return;
-            }
+            Err(e) => match e.downcast::<Busy>() {
+                // Another process writes this run: leave it to that one, go on with the next.
+                Ok(busy) => {
+                    drop(guard);
+                    let _ = tx.send(Ok(Event::Ended(id, Outcome::Busy(busy.0))));
+                    continue;
+                }
+                Err(e) => {
+                    let _ = tx.send(Err(e));
+                    return;
+                }
+            },
         };
         // Its own process group: the terminal's Ctrl-C goes to the sweep only, which passes it on.
         let child = cmd.process_group(0).spawn();
@@ -199,9 +213,10 @@ fn worker(
         shared.lock().expect("the sweep's state is poisoned").running.remove(&id);
         let stopped = stop.load(Ordering::SeqCst) > 0;
         let outcome = match status {
-            Ok(status) => conclude(&rd, status, stopped),
+            Ok(status) => conclude(&rd, status, stopped, keep_checkpoints),
             Err(e) => Err(anyhow::anyhow!("cannot wait for run {id}: {e}")),
         };
+        drop(lock);
         let _ = tx.send(outcome.map(|o| Event::Ended(id, o)));
     }
 }
@@ -276,6 +291,7 @@ impl View {
             Outcome::Finished => "finished".to_string(),
             Outcome::Interrupted => "interrupted (re-run to resume)".to_string(),
             Outcome::Failed(why) => format!("FAILED: {why}"),
+            Outcome::Busy(_) => "busy (another process is writing it)".to_string(),
         };
         self.line(&format!("[{}/{}] {what} {id}", self.done, self.total));
         if let Some(bar) = self.bars.remove(id) {

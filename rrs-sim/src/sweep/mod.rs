@@ -8,16 +8,21 @@ pub mod exec;
 pub mod layout;
 pub mod local;
 pub mod plan;
+pub mod queue;
 pub mod slurm;
+pub mod status;
+pub mod submit;
+pub mod task;
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 
-use exec::{Outcome, RunRecord};
+use crate::train::lock::LockState;
+use exec::RunRecord;
 use layout::{Manifest, RunState, run_dir};
 use plan::{Executor, Plan, Run};
 
@@ -40,13 +45,30 @@ pub struct SweepArgs {
     /// Slurm executor: write the job script, but do not submit it.
     #[arg(long)]
     pub no_submit: bool,
+    /// Check the plan and print what would be run (local) or the job scripts (Slurm); write
+    /// and submit nothing.
+    #[arg(long, conflicts_with = "no_submit")]
+    pub dry_run: bool,
+    /// Slurm executor: one more `#SBATCH` option (`--sbatch-arg=--account=rl`), after the
+    /// plan's `extra`; may be repeated.
+    #[arg(long, value_name = "OPTION", allow_hyphen_values = true)]
+    pub sbatch_arg: Vec<String>,
     /// Print the state of every run in the sweep folder DIR (and, for Slurm sweeps, the queue's).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["plan", "out", "run_one"])]
     pub status: Option<PathBuf>,
     /// Run the run ID of the sweep folder --out, in the foreground (what a Slurm array task does).
     #[arg(long, value_name = "ID", conflicts_with = "plan", hide = true)]
     pub run_one: Option<String>,
+    /// With --run-one: requeue the job after the time limit's early warning at most this often.
+    #[arg(long, default_value_t = 0, requires = "run_one", hide = true)]
+    pub max_requeues: u32,
+    /// With --run-one: keep the run's checkpoint when it finishes.
+    #[arg(long, requires = "run_one", hide = true)]
+    pub keep_checkpoint: bool,
 }
+
+/// The lock of a sweep folder while a sweep prepares it (or submits its runs).
+pub const SWEEP_LOCK: &str = "sweep.lock";
 
 /// The training command of runs whose plan names none: this binary's `train`.
 ///
@@ -118,15 +140,40 @@ pub fn check_train_flags(run: &Run) -> Result<()> {
 }
 
 /// Makes the sweep folder for `plan`: the manifest, the plan's copy, and each run's folder and
-/// record. Returns the manifest. In a folder that has a manifest already, the runs keep the ids
-/// that it gives them ([`runs_in_folder`]).
+/// record. Returns the manifest and the folder's lock ([`SWEEP_LOCK`]), held until dropped (a
+/// Slurm sweep holds it until it has submitted). In a folder that has a manifest already, the
+/// runs keep the ids that it gives them ([`runs_in_folder`]).
 ///
 /// # Errors
-/// When a file cannot be written, the folder's manifest cannot be read, or a run's folder
-/// holds another run, or (for this binary's `train`) a run's flags are invalid
-/// ([`check_train_flags`]).
-pub fn prepare(plan: &Plan, plan_text: &str, dir: &Path) -> Result<Manifest> {
+/// When another sweep holds the folder's lock, the folder's manifest is of another plan whose
+/// runs are queued or running ([`live_runs`]), a file cannot be written, the manifest cannot be
+/// read, a run's folder holds another run, or (for this binary's `train`) a run's flags are
+/// invalid ([`check_train_flags`]).
+pub fn prepare(
+    plan: &Plan,
+    plan_text: &str,
+    dir: &Path,
+) -> Result<(Manifest, crate::train::lock::RunLock)> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    // One sweep at a time rewrites the folder's manifest and records (and submits).
+    let lock = crate::train::lock::RunLock::acquire_file(dir, SWEEP_LOCK)
+        .map_err(|e| anyhow::anyhow!("another `rrs-sim sweep` is preparing this folder: {e}"))?;
+    let manifest = manifest_for(plan, dir)?;
+    for run in &manifest.runs {
+        RunRecord { train: manifest.train.clone(), run: run.clone() }
+            .save(&run_dir(dir, &run.id))?;
+    }
+    layout::write_atomic(&dir.join("plan.toml"), plan_text)?;
+    manifest.save(dir)?;
+    Ok((manifest, lock))
+}
+
+/// The manifest that [`prepare`] would write for `plan` in `dir`, checked as it checks it;
+/// writes nothing (`--dry-run`).
+///
+/// # Errors
+/// As [`prepare`], but for writing.
+pub fn manifest_for(plan: &Plan, dir: &Path) -> Result<Manifest> {
     let train = match &plan.train {
         Some(t) if !t.is_empty() => t.clone(),
         Some(_) => bail!("the plan's `train` command is empty"),
@@ -135,6 +182,27 @@ pub fn prepare(plan: &Plan, plan_text: &str, dir: &Path) -> Result<Manifest> {
     let earlier =
         if dir.join(layout::MANIFEST).exists() { Some(Manifest::load(dir)?) } else { None };
     let runs = runs_in_folder(plan, earlier.as_ref())?;
+    if let Some(earlier) = &earlier {
+        let keys = |runs: &[Run]| runs.iter().map(Run::result_key).collect::<HashSet<_>>();
+        if keys(&earlier.runs) != keys(&runs) {
+            let live = live_runs(dir, earlier)
+                .with_context(|| format!("{} holds another plan's runs, and", dir.display()))?;
+            if let Some((id, why)) = live.iter().next() {
+                bail!(
+                    "{} belongs to another plan (its copy: {}) whose runs are not done: {id} is \
+                     {why}{}; two sweeps with different plans cannot share a folder: wait for \
+                     them, or choose another --out",
+                    dir.display(),
+                    dir.join("plan.toml").display(),
+                    if live.len() > 1 {
+                        format!(", and {} more", live.len() - 1)
+                    } else {
+                        String::new()
+                    }
+                );
+            }
+        }
+    }
     if plan.train.is_none() {
         for run in &runs {
             check_train_flags(run)?;
@@ -151,76 +219,27 @@ pub fn prepare(plan: &Plan, plan_text: &str, dir: &Path) -> Result<Manifest> {
             );
         }
     }
-    let manifest = Manifest { name: plan.name.clone(), train: train.clone(), runs };
-    for run in &manifest.runs {
-        RunRecord { train: train.clone(), run: run.clone() }.save(&run_dir(dir, &run.id))?;
-    }
-    layout::write_atomic(&dir.join("plan.toml"), plan_text)?;
-    manifest.save(dir)?;
-    Ok(manifest)
+    Ok(Manifest { name: plan.name.clone(), train, runs })
 }
 
-/// Every run of the sweep folder `dir` with its state, in plan order.
+/// The runs of `manifest` that something is doing now, with what: queued or running in Slurm
+/// (the latest task of the run, [`queue::query`]), or written by a live process (its lock).
 ///
 /// # Errors
-/// When `dir` has no manifest.
-pub fn status(dir: &Path) -> Result<Vec<(String, RunState)>> {
-    let manifest = Manifest::load(dir)?;
-    Ok(manifest.runs.iter().map(|r| (r.id.clone(), RunState::of(&run_dir(dir, &r.id)))).collect())
-}
-
-/// The text of `--status`: one line per run, then the counts.
-///
-/// # Errors
-/// When `dir` has no manifest.
-pub fn status_text(dir: &Path) -> Result<String> {
-    use std::fmt::Write as _;
-    let runs = status(dir)?;
-    let queue = slurm::queue_states(dir).unwrap_or_default();
-    let mut s = String::new();
-    let mut counts = std::collections::BTreeMap::new();
-    for (id, state) in &runs {
-        *counts.entry(state.word()).or_insert(0) += 1;
-        let detail = match state {
-            RunState::Partial(Some(step)) => format!(" at step {step}"),
-            RunState::Failed(why) => format!(": {why}"),
-            _ => String::new(),
-        };
-        let queued = queue.get(id).map_or(String::new(), |q| format!(" [slurm: {q}]"));
-        let _ = writeln!(s, "{:<9} {id}{detail}{queued}", state.word());
+/// When runs were submitted from `dir` and Slurm cannot be asked about them.
+pub fn live_runs(dir: &Path, manifest: &Manifest) -> Result<BTreeMap<String, String>> {
+    let queue = queue::query(dir)?;
+    let mut live = BTreeMap::new();
+    for r in &manifest.runs {
+        if let Some(state) = queue.as_ref().and_then(|q| q.states.get(&r.id))
+            && queue::is_active(state)
+        {
+            live.insert(r.id.clone(), format!("in Slurm's queue ({state})"));
+        } else if let LockState::Live(h) = crate::train::lock::state(&run_dir(dir, &r.id)) {
+            live.insert(r.id.clone(), format!("being written by {}", h.describe()));
+        }
     }
-    let counts: Vec<String> = counts.iter().map(|(w, n)| format!("{n} {w}")).collect();
-    let _ = writeln!(s, "{} runs: {}", runs.len(), counts.join(", "));
-    Ok(s)
-}
-
-/// Runs one run of a sweep folder in the foreground, passing SIGINT/SIGTERM on to it.
-fn run_one(dir: &Path, id: &str) -> Result<()> {
-    let rd = run_dir(dir, id);
-    if RunState::of(&rd) == RunState::Finished {
-        eprintln!("rrs-sim sweep: {id} has finished already");
-        return Ok(());
-    }
-    let record = RunRecord::load(&rd)?;
-    let (mut cmd, start) = exec::command(&record, &rd)?;
-    let mut child = cmd.spawn().with_context(|| format!("cannot start {:?}", record.train))?;
-    eprintln!("rrs-sim sweep: {id}: {start:?}, log {}", rd.join(layout::RUN_LOG).display());
-    let stop = Arc::new(AtomicUsize::new(0));
-    let (pid, flag) = (child.id(), stop.clone());
-    // Slurm's time limit and scancel send SIGTERM: pass it on, so that the run can stop cleanly.
-    let _ = ctrlc::set_handler(move || {
-        flag.fetch_add(1, Ordering::SeqCst);
-        let _ = nix::sys::signal::kill(
-            nix::unistd::Pid::from_raw(pid as i32),
-            nix::sys::signal::Signal::SIGINT,
-        );
-    });
-    let status = child.wait()?;
-    match exec::conclude(&rd, status, stop.load(Ordering::SeqCst) > 0)? {
-        Outcome::Finished => Ok(()),
-        Outcome::Interrupted => bail!("{id} was stopped; it resumes at the next attempt"),
-        Outcome::Failed(why) => bail!("{id} failed: {why}"),
-    }
+    Ok(live)
 }
 
 /// `rrs-sim sweep`.
@@ -229,17 +248,23 @@ fn run_one(dir: &Path, id: &str) -> Result<()> {
 /// When the plan is invalid, a run failed or was interrupted, or Slurm refused the job.
 pub fn main(args: &SweepArgs) -> Result<()> {
     if let Some(dir) = &args.status {
-        print!("{}", status_text(dir)?);
+        print!("{}", status::status_text(dir)?);
         return Ok(());
     }
     let dir = args.out.as_deref().context("--out DIR is needed")?;
     if let Some(id) = &args.run_one {
-        return run_one(dir, id);
+        return task::run_one(dir, id, args.max_requeues, args.keep_checkpoint);
     }
     let plan_path = args.plan.as_deref().context("a PLAN file is needed")?;
     let plan = Plan::load(plan_path)?;
     let text = std::fs::read_to_string(plan_path)?;
-    let manifest = prepare(&plan, &text, dir)?;
+    let executor = args.executor.unwrap_or(plan.executor);
+    let (manifest, folder_lock) = if args.dry_run {
+        (manifest_for(&plan, dir)?, None)
+    } else {
+        let (m, lock) = prepare(&plan, &text, dir)?;
+        (m, Some(lock))
+    };
     let todo: Vec<String> = manifest
         .runs
         .iter()
@@ -248,60 +273,76 @@ pub fn main(args: &SweepArgs) -> Result<()> {
         .collect();
     let n = manifest.runs.len();
     eprintln!("rrs-sim sweep: {n} runs in {}, {} to do", dir.display(), todo.len());
-    match args.executor.unwrap_or(plan.executor) {
+    match executor {
+        Executor::Local if args.dry_run => {
+            for id in &todo {
+                println!("{id}");
+            }
+            eprintln!("rrs-sim sweep: dry run: would run the {} run(s) above", todo.len());
+            Ok(())
+        }
         Executor::Local => {
+            drop(folder_lock);
             let workers = args
                 .workers
                 .or(plan.local.workers)
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let stop = Arc::new(AtomicUsize::new(0));
-            let flag = stop.clone();
-            ctrlc::set_handler(move || {
-                flag.fetch_add(1, Ordering::SeqCst);
-            })
-            .context("cannot install the Ctrl-C handler")?;
-            let s = local::run(dir, &manifest, workers, &stop, local::Progress::auto())?;
-            eprintln!(
-                "rrs-sim sweep: {} finished now, {} before; {} failed, {} interrupted, {} not started",
-                s.finished.len(),
-                s.skipped,
-                s.failed.len(),
-                s.interrupted.len(),
-                s.not_started
-            );
-            for (id, why) in &s.failed {
-                eprintln!("rrs-sim sweep: FAILED {id}: {why}");
-            }
-            if !s.interrupted.is_empty() || s.not_started > 0 {
-                bail!("stopped; run the same command again to resume");
-            }
-            if !s.failed.is_empty() {
-                bail!("{} run(s) failed; run the same command again to retry them", s.failed.len());
-            }
-            Ok(())
+            local_main(dir, &manifest, workers, plan.keep_checkpoints)
         }
         Executor::Slurm => {
             if todo.is_empty() {
                 eprintln!("rrs-sim sweep: every run has finished; nothing to submit");
                 return Ok(());
             }
-            let exe = std::env::current_exe().context("cannot find the path of this executable")?;
-            let dir = std::path::absolute(dir)?;
-            let script = slurm::write_script(&plan.name, &dir, &exe, &todo, &plan.slurm)?;
-            if args.no_submit {
-                eprintln!("rrs-sim sweep: wrote {} (not submitted)", script.display());
-                return Ok(());
-            }
-            let job = slurm::submit(&dir, &script, &todo)?;
-            eprintln!(
-                "rrs-sim sweep: submitted job {job} ({} array tasks, {}); `rrs-sim sweep --status {}` tells how far it got",
-                todo.len(),
-                script.display(),
-                dir.display()
-            );
-            Ok(())
+            let opts = submit::Options {
+                no_submit: args.no_submit,
+                dry_run: args.dry_run,
+                sbatch_args: args.sbatch_arg.clone(),
+            };
+            let done = submit::run(dir, &plan, &manifest, todo, &opts);
+            drop(folder_lock);
+            done
         }
     }
+}
+
+/// The local executor's sweep, its summary on stderr.
+fn local_main(dir: &Path, manifest: &Manifest, workers: usize, keep: bool) -> Result<()> {
+    let stop = Arc::new(AtomicUsize::new(0));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || {
+        flag.fetch_add(1, Ordering::SeqCst);
+    })
+    .context("cannot install the Ctrl-C handler")?;
+    let s = local::run(dir, manifest, workers, &stop, local::Progress::auto(), keep)?;
+    eprintln!(
+        "rrs-sim sweep: {} finished now, {} before; {} failed, {} interrupted, {} not started",
+        s.finished.len(),
+        s.skipped,
+        s.failed.len(),
+        s.interrupted.len(),
+        s.not_started
+    );
+    for (id, why) in &s.failed {
+        eprintln!("rrs-sim sweep: FAILED {id}: {why}");
+    }
+    for (id, why) in &s.busy {
+        eprintln!("rrs-sim sweep: BUSY {id}: {why}");
+    }
+    if !s.interrupted.is_empty() || s.not_started > 0 {
+        bail!("stopped; run the same command again to resume");
+    }
+    if !s.failed.is_empty() {
+        bail!("{} run(s) failed; run the same command again to retry them", s.failed.len());
+    }
+    if !s.busy.is_empty() {
+        bail!(
+            "{} run(s) are being written by other processes (left to them); run the same \
+             command again after they end",
+            s.busy.len()
+        );
+    }
+    Ok(())
 }
 
 #[cfg(test)]
