@@ -26,9 +26,33 @@ use serde::{Deserialize, Serialize};
 /// assert_eq!(again.apply(2.0f32), r); // same seed, same noise
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Unchecked")]
 pub struct RewardNoise {
     beta: f64,
     rng: Pcg64,
+}
+
+/// The noise as decoded, before `beta` is checked (a checkpoint may hold any bits).
+#[derive(Deserialize)]
+struct Unchecked {
+    beta: f64,
+    rng: Pcg64,
+}
+
+impl TryFrom<Unchecked> for RewardNoise {
+    type Error = String;
+
+    fn try_from(u: Unchecked) -> Result<Self, String> {
+        check_beta(u.beta)?;
+        Ok(Self { beta: u.beta, rng: u.rng })
+    }
+}
+
+fn check_beta(beta: f64) -> Result<(), String> {
+    if !(beta.is_finite() && beta >= 0.0) {
+        return Err(format!("noise beta must be finite and >= 0, got {beta}"));
+    }
+    Ok(())
 }
 
 /// The paper's `noise_frac_max`.
@@ -40,9 +64,7 @@ impl RewardNoise {
     /// # Errors
     /// A message when `beta` is negative or not finite.
     pub fn new(beta: f64, seed: u64) -> Result<Self, String> {
-        if !(beta.is_finite() && beta >= 0.0) {
-            return Err(format!("noise beta must be finite and >= 0, got {beta}"));
-        }
+        check_beta(beta)?;
         Ok(Self { beta, rng: Pcg64::seed_from_u64(seed) })
     }
 
