@@ -103,6 +103,7 @@ enum ActivationDef {
     serialize = "T: Serialize, T::Sum: Serialize, T::Work: Serialize",
     deserialize = "T: Deserialize<'de>, T::Sum: Deserialize<'de>, T::Work: Deserialize<'de>"
 ))]
+#[serde(try_from = "Unchecked<T>")]
 pub struct BatchShaper<T: Real> {
     variant: Variant<T>,
     #[serde(with = "ScaleDef")]
@@ -111,6 +112,56 @@ pub struct BatchShaper<T: Real> {
     #[serde(with = "ActivationDef")]
     activation: Activation,
     alpha: AlphaState<T>,
+}
+
+/// The shaper as decoded, before its configuration and alpha state are checked (a checkpoint
+/// may hold any bits).
+#[derive(Deserialize)]
+#[serde(bound(
+    deserialize = "T: Deserialize<'de>, T::Sum: Deserialize<'de>, T::Work: Deserialize<'de>"
+))]
+struct Unchecked<T: Real> {
+    variant: Variant<T>,
+    #[serde(with = "ScaleDef")]
+    scale: Scale,
+    eps: T,
+    #[serde(with = "ActivationDef")]
+    activation: Activation,
+    alpha: AlphaState<T>,
+}
+
+impl<T: Real> TryFrom<Unchecked<T>> for BatchShaper<T> {
+    type Error = String;
+
+    /// The configuration as [`BatchShaper::with_options`] checks it; the alpha state as the
+    /// rule can reach it: the initial state for the fixed rules, and for the adaptive one an
+    /// alpha within its bounds with its own `1 / alpha`, fewer steps than the window, and a sum
+    /// `Xi` that gives a finite alpha (probed by ending the window now).
+    fn try_from(u: Unchecked<T>) -> Result<Self, String> {
+        let mut s = Self::with_options(u.variant, u.scale, u.eps, u.activation)
+            .map_err(|e| format!("batch shaper: {e}"))?;
+        let rule = u.variant.alpha_rule().unwrap_or(AlphaRule::Fixed(T::ONE));
+        let consistent = match rule {
+            AlphaRule::Fixed(_) => u.alpha == s.alpha,
+            AlphaRule::Adaptive(rrs_core::Adaptive { window, min, max }) => {
+                let (a, n) = (u.alpha.alpha(), u.alpha.steps_in_window());
+                let in_bounds = |x: T| x.is_finite() && min <= x && x <= max;
+                let inverse = AlphaState::new(&AlphaRule::Fixed(a)).inv_alpha();
+                // `n < window` first: the probe's window `n + 1` cannot overflow.
+                n < window && in_bounds(a) && u.alpha.inv_alpha() == inverse && {
+                    let mut probe = u.alpha;
+                    let end = AlphaRule::Adaptive(rrs_core::Adaptive { window: n + 1, min, max });
+                    probe.step(&end, None, u.activation);
+                    in_bounds(probe.alpha())
+                }
+            }
+        };
+        if !consistent {
+            return Err("batch shaper: the alpha state does not fit its rule".into());
+        }
+        s.alpha = u.alpha;
+        Ok(s)
+    }
 }
 
 impl<T: Real> BatchShaper<T> {

@@ -5,6 +5,14 @@ use rand_pcg::Pcg64;
 use rrs_std::RewardNoise;
 use rrs_std::checkpoint::{self, CheckpointError};
 
+/// Sets the header's payload length and CRC-32 to the payload's, as the fuzz target does.
+fn reheader(bytes: &mut [u8]) {
+    let payload = &bytes[checkpoint::HEADER_LEN..];
+    let (len, crc) = (payload.len() as u64, crc32fast::hash(payload));
+    bytes[12..20].copy_from_slice(&len.to_le_bytes());
+    bytes[20..24].copy_from_slice(&crc.to_le_bytes());
+}
+
 /// Finding 1: a checkpoint of a `RewardNoise` with a negative, NaN or infinite `beta` loaded
 /// (`RewardNoise::new` refuses them); its noise then flipped or destroyed rewards.
 #[test]
@@ -17,4 +25,38 @@ fn noise_with_an_invalid_beta_is_refused_on_load() {
     }
     let good = checkpoint::to_bytes(&(0.01f64, Pcg64::seed_from_u64(1))).unwrap();
     assert_eq!(checkpoint::from_bytes::<RewardNoise>(&good).unwrap().beta(), 0.01);
+}
+
+/// Finding 2 (postcard keeps no message of a refused value: the error says `Decode` only): a checkpoint of a `BatchShaper` loaded whatever its alpha state held (here an
+/// adaptive rule's alpha of 0, found by `fuzz/run`; also a configuration `with_options`
+/// refuses): shaping then divided by zero.
+#[test]
+fn shaper_with_an_impossible_alpha_state_is_refused_on_load() {
+    use rrs_std::{BatchShaper, Variant};
+    let mut found = include_bytes!("../../fuzz/regressions/checkpoint/shaper-alpha-zero").to_vec();
+    reheader(&mut found);
+    let err = checkpoint::from_bytes::<BatchShaper<f64>>(&found).unwrap_err();
+    assert!(matches!(err, CheckpointError::Decode(_)), "{err}");
+    // Fixed alpha 0.5: the variant's alpha, then the state's, are the first two 0.5s.
+    let good = BatchShaper::<f64>::new(Variant::RrsFixed { alpha: 0.5 }).unwrap();
+    let bytes = checkpoint::to_bytes(&good).unwrap();
+    let half = 0.5f64.to_le_bytes();
+    let second = (checkpoint::HEADER_LEN + 9..bytes.len() - 8)
+        .find(|&i| bytes[i..i + 8] == half)
+        .unwrap();
+    for bad in [0.25f64, 0.0, f64::NAN] {
+        let mut b = bytes.clone();
+        b[second..second + 8].copy_from_slice(&bad.to_le_bytes());
+        reheader(&mut b);
+        let err = checkpoint::from_bytes::<BatchShaper<f64>>(&b).unwrap_err();
+        assert!(matches!(err, CheckpointError::Decode(_)), "{bad}: {err}");
+    }
+    let zero_alpha = Variant::RrsFixed { alpha: 0.0f64 };
+    let mut b = bytes.clone();
+    let first = (checkpoint::HEADER_LEN..).find(|&i| bytes[i..i + 8] == half).unwrap();
+    b[first..first + 8].copy_from_slice(&0.0f64.to_le_bytes());
+    reheader(&mut b);
+    let err = checkpoint::from_bytes::<BatchShaper<f64>>(&b).unwrap_err();
+    assert!(matches!(err, CheckpointError::Decode(_)), "{zero_alpha:?}: {err}");
+    assert_eq!(checkpoint::from_bytes::<BatchShaper<f64>>(&bytes).unwrap(), good);
 }
