@@ -124,7 +124,13 @@ impl TryFrom<Unchecked> for ReplayBuffer {
     type Error = String;
 
     fn try_from(u: Unchecked) -> Result<Self, String> {
-        let n = u.rewards.len();
+        let (n, capacity) = (u.rewards.len(), u.rewards.capacity());
+        if capacity.checked_mul(u.obs_dim.max(u.act_dim)).is_none() {
+            return Err(format!(
+                "replay buffer: {capacity} transitions of dimensions {} and {} overflow memory",
+                u.obs_dim, u.act_dim
+            ));
+        }
         let ok = u.obs.len() == n * u.obs_dim
             && u.next_obs.len() == n * u.obs_dim
             && u.actions.len() == n * u.act_dim
@@ -132,8 +138,9 @@ impl TryFrom<Unchecked> for ReplayBuffer {
         if !ok {
             return Err(format!("replay buffer: field lengths do not match {n} transitions"));
         }
-        let capacity = u.rewards.capacity();
-        let mut buffer = Self {
+        // Nothing is reserved for the capacity the file states: the vectors hold what the file
+        // holds and grow as transitions arrive (`push`).
+        Ok(Self {
             obs_dim: u.obs_dim,
             act_dim: u.act_dim,
             obs: u.obs,
@@ -142,9 +149,7 @@ impl TryFrom<Unchecked> for ReplayBuffer {
             terminated: u.terminated,
             rewards: u.rewards,
             rng: u.rng,
-        };
-        buffer.reserve(capacity);
-        Ok(buffer)
+        })
     }
 }
 
@@ -216,6 +221,11 @@ impl ReplayBuffer {
             self.actions[a..a + self.act_dim].copy_from_slice(action);
             self.terminated[pos] = terminated;
         } else {
+            if self.terminated.len() == self.terminated.capacity() {
+                // Only after a load (`new` reserves the capacity): double, up to the capacity.
+                let (len, capacity) = (self.terminated.len(), self.rewards.capacity());
+                self.reserve(len + len.max(16).min(capacity - len));
+            }
             self.obs.extend_from_slice(obs);
             self.next_obs.extend_from_slice(next_obs);
             self.actions.extend_from_slice(action);

@@ -286,7 +286,8 @@ impl_fixed_reward!(I16F16, I32F32);
 ///
 /// Memory: `capacity * (size_of::<T>() + 8)` bytes at most (ring and two deques of `u32`
 /// positions), allocated at construction but touched only as rewards arrive, so a capacity of
-/// `10^6` costs nothing up front.
+/// `10^6` costs nothing up front. Statistics loaded from a checkpoint allocate what it holds and
+/// grow as rewards arrive instead (a file's capacity field cannot ask for memory).
 ///
 /// # Examples
 /// ```
@@ -361,11 +362,17 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
         if !consistent {
             return Err("reward statistics: inconsistent ring, head and counts".into());
         }
-        let mut stats = Self::new(capacity).map_err(|e| e.to_string())?;
-        stats.ring = p.ring;
-        stats.head = head;
-        stats.acc = p.acc;
-        stats.since_rebuild = usize::try_from(p.since_rebuild).unwrap_or(usize::MAX);
+        // Nothing is reserved for the capacity a file states (5 bytes can ask for 48 GiB): the
+        // ring and deques hold what the file holds and grow as rewards arrive (`push`).
+        let mut stats = Self {
+            ring: p.ring,
+            capacity,
+            head,
+            acc: p.acc,
+            since_rebuild: usize::try_from(p.since_rebuild).unwrap_or(usize::MAX),
+            max_queue: VecDeque::new(),
+            min_queue: VecDeque::new(),
+        };
         stats.rebuild_queues();
         Ok(stats)
     }
@@ -499,6 +506,11 @@ impl<T: Reward> Statistics<T> for ReplayStats<T> {
             }
             self.ring[pos] = x;
         } else {
+            if self.ring.len() == self.ring.capacity() {
+                // Only after a load (`new` reserves the capacity): double, up to the capacity.
+                let len = self.ring.len();
+                self.ring.reserve_exact(len.max(16).min(self.capacity - len));
+            }
             self.ring.push(x);
         }
         self.head = if pos + 1 == self.capacity { 0 } else { pos + 1 };

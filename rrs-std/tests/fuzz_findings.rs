@@ -60,3 +60,61 @@ fn shaper_with_an_impossible_alpha_state_is_refused_on_load() {
     assert!(matches!(err, CheckpointError::Decode(_)), "{zero_alpha:?}: {err}");
     assert_eq!(checkpoint::from_bytes::<BatchShaper<f64>>(&bytes).unwrap(), good);
 }
+
+/// The payload of a `ReplayBuffer` checkpoint with no transitions, the given dimensions and a
+/// reward ring of `capacity` (a varint: what a file can say for 5 bytes).
+fn empty_buffer_payload(obs_dim: usize, act_dim: usize, capacity: u64) -> Vec<u8> {
+    use rand::SeedableRng;
+    let none: Vec<f32> = Vec::new();
+    let fields = (obs_dim, act_dim, &none, &none, &none, Vec::<bool>::new());
+    let mut payload = postcard::to_allocvec(&fields).unwrap();
+    let stats = postcard::to_allocvec(&rrs_std::ReplayStats::<f32>::new(1).unwrap()).unwrap();
+    assert_eq!(stats[0], 1, "the capacity comes first");
+    payload.extend(postcard::to_allocvec(&capacity).unwrap());
+    payload.extend(&stats[1..]);
+    payload.extend(postcard::to_allocvec(&Pcg64::seed_from_u64(5)).unwrap());
+    payload
+}
+
+fn checkpoint_of(payload: &[u8]) -> Vec<u8> {
+    let mut bytes = vec![0u8; checkpoint::HEADER_LEN];
+    bytes[..8].copy_from_slice(&checkpoint::MAGIC);
+    bytes[8..12].copy_from_slice(&checkpoint::VERSION.to_le_bytes());
+    bytes.extend(payload);
+    reheader(&mut bytes);
+    bytes
+}
+
+/// Finding 3: the capacity in a checkpoint (5 bytes) was allocated on load, up to
+/// `u32::MAX` rewards and transitions (48 GiB for the reward statistics alone: an abort, or
+/// ASan's out-of-memory report), and `capacity * obs_dim` could overflow (a panic). Now a load
+/// allocates what the file holds, the rest grows as transitions arrive, and a buffer whose
+/// full size overflows `usize` is refused.
+#[test]
+fn a_checkpoint_capacity_is_not_allocated_up_front() {
+    use rrs_std::ReplayBuffer;
+    let big = checkpoint_of(&empty_buffer_payload(3, 1, u64::from(u32::MAX)));
+    let mut b: ReplayBuffer = checkpoint::from_bytes(&big).unwrap();
+    assert_eq!((b.capacity(), b.len()), (u32::MAX as usize, 0));
+    for t in 0..100 {
+        b.push(&[1.0, 2.0, 3.0], &[0.5], t as f32, &[0.0; 3], false).unwrap();
+    }
+    assert_eq!(b.len(), 100);
+    // A loaded buffer that is not full grows and wraps as the one it was saved from.
+    let mut first = ReplayBuffer::new(50, 2, 1, 9).unwrap();
+    let push = |b: &mut ReplayBuffer, t: usize| {
+        let x = t as f32;
+        b.push(&[x, 1.0], &[-x], x.sin(), &[0.0, x], t % 7 == 0).unwrap();
+    };
+    (0..10).for_each(|t| push(&mut first, t));
+    let mut loaded: ReplayBuffer =
+        checkpoint::from_bytes(&checkpoint::to_bytes(&first).unwrap()).unwrap();
+    for t in 10..130 {
+        push(&mut first, t);
+        push(&mut loaded, t);
+    }
+    assert_eq!(loaded, first);
+    let overflow = checkpoint_of(&empty_buffer_payload(1 << 40, 1, u64::from(u32::MAX)));
+    let err = checkpoint::from_bytes::<ReplayBuffer>(&overflow).unwrap_err();
+    assert!(matches!(err, CheckpointError::Decode(_)), "{err}");
+}
