@@ -362,6 +362,9 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
         if !consistent {
             return Err("reward statistics: inconsistent ring, head and counts".into());
         }
+        if !acc_fits(&p.acc, &p.ring) {
+            return Err("reward statistics: the stored sums do not fit the rewards".into());
+        }
         // Nothing is reserved for the capacity a file states (5 bytes can ask for 48 GiB): the
         // ring and deques hold what the file holds and grow as rewards arrive (`push`).
         let mut stats = Self {
@@ -376,6 +379,22 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
         stats.rebuild_queues();
         Ok(stats)
     }
+}
+
+/// Whether a stored accumulator can be the one of `ring`: no NaN anywhere (a NaN makes it
+/// unequal to itself), the empty one for no rewards, else a mean and std within `2^-20` of the
+/// rewards' magnitude of those recomputed from them (rounding and drift stay far below that).
+fn acc_fits<T: Reward>(acc: &T::Acc, ring: &[T]) -> bool {
+    if acc != &acc.clone() {
+        return false;
+    }
+    if ring.is_empty() {
+        return acc == &T::Acc::empty();
+    }
+    let exact = T::Acc::of_slice(ring);
+    let scale = ring.iter().fold(f64::MIN_POSITIVE, |m, r| m.max(r.to_f64().abs()));
+    let close = |a: T, b: T| (a.to_f64() - b.to_f64()).abs() <= scale / (1u64 << 20) as f64;
+    close(acc.mean(), exact.mean()) && close(acc.std(), exact.std())
 }
 
 impl<T: Reward> ReplayStats<T> {

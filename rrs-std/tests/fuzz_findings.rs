@@ -118,3 +118,29 @@ fn a_checkpoint_capacity_is_not_allocated_up_front() {
     let err = checkpoint::from_bytes::<ReplayBuffer>(&overflow).unwrap_err();
     assert!(matches!(err, CheckpointError::Decode(_)), "{err}");
 }
+
+/// Finding 4: the reward statistics' stored sums were loaded unchecked: NaN sums, or sums of
+/// other rewards, gave a NaN or wrong mean and std (found: NaN sums with no rewards). Now they
+/// must be free of NaN and agree with the rewards.
+#[test]
+fn statistics_whose_sums_do_not_fit_their_rewards_are_refused() {
+    use rrs_core::Statistics;
+    use rrs_std::ReplayStats;
+    let mut found = include_bytes!("../../fuzz/regressions/checkpoint/stats-nan-sums").to_vec();
+    reheader(&mut found);
+    assert!(checkpoint::from_bytes::<ReplayStats<f32>>(&found).is_err());
+    let mut stats = ReplayStats::<f64>::new(8).unwrap();
+    for r in [1.0, 2.0, 4.0] {
+        stats.push(r).unwrap();
+    }
+    let good = checkpoint::to_bytes(&stats).unwrap();
+    assert_eq!(checkpoint::from_bytes::<ReplayStats<f64>>(&good).unwrap(), stats);
+    // The ring is [1, 2, 4]: make the last reward 3 (its sums stay those of 1, 2, 4).
+    let four = 4.0f64.to_le_bytes();
+    let at = (checkpoint::HEADER_LEN..good.len() - 8).find(|&i| good[i..i + 8] == four).unwrap();
+    let mut other = good.clone();
+    other[at..at + 8].copy_from_slice(&3.0f64.to_le_bytes());
+    reheader(&mut other);
+    let err = checkpoint::from_bytes::<ReplayStats<f64>>(&other).unwrap_err();
+    assert!(matches!(err, CheckpointError::Decode(_)), "{err}");
+}
