@@ -54,12 +54,13 @@ fn each_type(bytes: &[u8]) {
 }
 
 /// Loads, checks the error's message or the value's round trip.
-fn load<T: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(bytes: &[u8]) -> Option<T> {
+fn load<T: Serialize + DeserializeOwned + std::fmt::Debug>(bytes: &[u8]) -> Option<T> {
     match checkpoint::from_bytes::<T>(bytes) {
         Ok(v) => {
+            // Compared as bytes: observations may be NaN (the buffer stores them as given).
             let again = checkpoint::to_bytes(&v).expect("a loaded value encodes");
             let v2: T = checkpoint::from_bytes(&again).expect("a saved value loads");
-            assert_eq!(v2, v, "round trip");
+            assert_eq!(checkpoint::to_bytes(&v2).unwrap(), again, "round trip of {v:?}");
             Some(v)
         }
         Err(e) => {
