@@ -284,10 +284,11 @@ impl_fixed_reward!(I16F16, I32F32);
 
 /// The exact statistics of the last `capacity` rewards, with the rewards themselves in a ring.
 ///
-/// Memory: `capacity * (size_of::<T>() + 8)` bytes at most (ring and two deques of `u32`
-/// positions), allocated at construction but touched only as rewards arrive, so a capacity of
-/// `10^6` costs nothing up front. Statistics loaded from a checkpoint allocate what it holds and
-/// grow as rewards arrive instead (a file's capacity field cannot ask for memory).
+/// Memory: `capacity * (size_of::<T>() + 8)` bytes at most once full (ring and two deques of
+/// `u32` positions; the deques may round up to twice their length). Construction reserves at
+/// most 65536 rewards and the ring doubles from there up to the capacity, so that any capacity
+/// up to `u32::MAX` costs nothing up front; statistics loaded from a checkpoint start from what
+/// it holds (a file's capacity field cannot ask for memory).
 ///
 /// # Examples
 /// ```
@@ -381,6 +382,9 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
     }
 }
 
+/// Rewards reserved at construction (1 MiB of `f64` and deques); more as they arrive.
+const RESERVE: usize = 1 << 16;
+
 /// Whether a stored accumulator can be the one of `ring`: no NaN anywhere (a NaN makes it
 /// unequal to itself), the empty one for no rewards, else a mean and std within `2^-20` of the
 /// rewards' magnitude of those recomputed from them (rounding and drift stay far below that).
@@ -407,14 +411,17 @@ impl<T: Reward> ReplayStats<T> {
         if capacity == 0 || capacity > u32::MAX as usize {
             return Err(ReplayError::InvalidCapacity { capacity });
         }
+        // Up to RESERVE rewards up front; `push` grows the ring from there, doubling up to the
+        // capacity (a capacity of u32::MAX asks for 48 GiB: an abort where it cannot be had).
+        let reserve = capacity.min(RESERVE);
         Ok(Self {
-            ring: Vec::with_capacity(capacity),
+            ring: Vec::with_capacity(reserve),
             capacity,
             head: 0,
             acc: T::Acc::empty(),
             since_rebuild: 0,
-            max_queue: VecDeque::with_capacity(capacity),
-            min_queue: VecDeque::with_capacity(capacity),
+            max_queue: VecDeque::with_capacity(reserve),
+            min_queue: VecDeque::with_capacity(reserve),
         })
     }
 
@@ -526,7 +533,7 @@ impl<T: Reward> Statistics<T> for ReplayStats<T> {
             self.ring[pos] = x;
         } else {
             if self.ring.len() == self.ring.capacity() {
-                // Only after a load (`new` reserves the capacity): double, up to the capacity.
+                // Past what `new` or a load reserved: double, up to the capacity.
                 let len = self.ring.len();
                 self.ring.reserve_exact(len.max(16).min(self.capacity - len));
             }

@@ -144,3 +144,22 @@ fn statistics_whose_sums_do_not_fit_their_rewards_are_refused() {
     let err = checkpoint::from_bytes::<ReplayStats<f64>>(&other).unwrap_err();
     assert!(matches!(err, CheckpointError::Decode(_)), "{err}");
 }
+
+/// Finding 5: `rrs shape --window-stats 4294967295` aborted (SIGABRT: `memory allocation of
+/// 34359738360 bytes failed`): the statistics reserved the whole window up front. Now they
+/// reserve at most 65536 rewards and grow with the stream.
+#[test]
+fn a_huge_statistics_window_costs_nothing_up_front() {
+    use clap::Parser;
+    use rrs_std::cli::{self, Cli, Command};
+    let parsed = Cli::try_parse_from(["rrs", "shape", "--window-stats", "4294967295"]).unwrap();
+    let Command::Shape(args) = parsed.command else { panic!("not shape") };
+    let mut out = Vec::new();
+    cli::shape(&args, &mut &b"1\n2\n-3\n"[..], &mut out).unwrap();
+    assert_eq!(String::from_utf8(out).unwrap().lines().count(), 4);
+    let mut stats = rrs_std::ReplayStats::<f32>::new(u32::MAX as usize).unwrap();
+    for r in 0..200_000 {
+        rrs_core::Statistics::push(&mut stats, r as f32).unwrap();
+    }
+    assert_eq!(stats.len(), 200_000);
+}
