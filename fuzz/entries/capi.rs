@@ -113,7 +113,12 @@ fn call(r: &mut Reader, q16: bool, state: &mut [u128]) {
     };
     let (out_f, out_q, out_n, out_err): (*mut f32, *mut i32, *mut u64, Option<i32>) =
         match out_pick % 8 {
-            6 => (core::ptr::null_mut(), core::ptr::null_mut(), core::ptr::null_mut(), Some(RRS_ERR_NULL)),
+            6 => (
+                core::ptr::null_mut(),
+                core::ptr::null_mut(),
+                core::ptr::null_mut(),
+                Some(RRS_ERR_NULL),
+            ),
             7 => {
                 let p = inside(out_pick / 8);
                 (p.cast(), p.cast(), p.cast(), Some(RRS_ERR_OVERLAP))
@@ -134,17 +139,26 @@ fn call(r: &mut Reader, q16: bool, state: &mut [u128]) {
                 let len = usize::from(r.u8()) * 2;
                 // Pick 5: other memory of `len` bytes (init must not write past them).
                 let mut other = block(len);
-                let (m, l) = if pick % 8 == 5 { (other.as_mut_ptr().cast(), len) } else { (mem, RRS_STATE_SIZE) };
+                let (m, l) = if pick % 8 == 5 {
+                    (other.as_mut_ptr().cast(), len)
+                } else {
+                    (mem, RRS_STATE_SIZE)
+                };
                 let cfg: *const RrsConfig = if out_pick % 8 == 6 { core::ptr::null() } else { &c };
                 let code = init(q16, m, l, cfg);
                 if l < RRS_STATE_SIZE || cfg.is_null() || (pick % 8 != 5 && mem_err.is_some()) {
                     assert_ne!(code, RRS_OK, "init: RRS_OK for bad memory or configuration");
                 }
-                let ok: &[i32] = &[RRS_OK, RRS_ERR_CONFIG, RRS_ERR_NULL, RRS_ERR_SIZE, RRS_ERR_ALIGN];
+                let ok: &[i32] =
+                    &[RRS_OK, RRS_ERR_CONFIG, RRS_ERR_NULL, RRS_ERR_SIZE, RRS_ERR_ALIGN];
                 (code, ok, true)
             }
             1 => {
-                let code = if q16 { rrs_q16_observe(mem, reward as i32) } else { rrs_f32_observe(mem, f32::from_bits(reward)) };
+                let code = if q16 {
+                    rrs_q16_observe(mem, reward as i32)
+                } else {
+                    rrs_f32_observe(mem, f32::from_bits(reward))
+                };
                 (code, &[RRS_OK, RRS_ERR_NON_FINITE, RRS_ERR_RANGE], true)
             }
             2 | 3 => {
@@ -154,7 +168,14 @@ fn call(r: &mut Reader, q16: bool, state: &mut [u128]) {
                     (false, false) => rrs_f32_shape(mem, f32::from_bits(reward), out_f),
                     (false, true) => rrs_f32_step(mem, f32::from_bits(reward), out_f),
                 };
-                let ok: &[i32] = &[RRS_OK, RRS_ERR_NON_FINITE, RRS_ERR_RANGE, RRS_ERR_EMPTY, RRS_ERR_NULL, RRS_ERR_OVERLAP];
+                let ok: &[i32] = &[
+                    RRS_OK,
+                    RRS_ERR_NON_FINITE,
+                    RRS_ERR_RANGE,
+                    RRS_ERR_EMPTY,
+                    RRS_ERR_NULL,
+                    RRS_ERR_OVERLAP,
+                ];
                 (code, ok, q16 || f.is_finite())
             }
             4 => {
@@ -166,18 +187,31 @@ fn call(r: &mut Reader, q16: bool, state: &mut [u128]) {
                     1 => (inside(reward as u8).cast(), len.min(2)),
                     _ => (values.as_mut_ptr(), len),
                 };
-                let code = if q16 { rrs_q16_shape_batch(mem, arr.cast(), n_arg) } else { rrs_f32_shape_batch(mem, arr.cast(), n_arg) };
+                let code = if q16 {
+                    rrs_q16_shape_batch(mem, arr.cast(), n_arg)
+                } else {
+                    rrs_f32_shape_batch(mem, arr.cast(), n_arg)
+                };
                 if code != RRS_OK {
                     assert_eq!(values, given, "batch untouched on error");
                 }
                 let all_finite = q16 || values.iter().all(|&w| f32::from_bits(w).is_finite());
-                let ok: &[i32] = &[RRS_OK, RRS_ERR_NON_FINITE, RRS_ERR_RANGE, RRS_ERR_EMPTY, RRS_ERR_OVERLAP, RRS_ERR_NULL, RRS_ERR_SIZE];
+                let ok: &[i32] = &[
+                    RRS_OK,
+                    RRS_ERR_NON_FINITE,
+                    RRS_ERR_RANGE,
+                    RRS_ERR_EMPTY,
+                    RRS_ERR_OVERLAP,
+                    RRS_ERR_NULL,
+                    RRS_ERR_SIZE,
+                ];
                 (code, ok, all_finite)
             }
             5 => {
                 let code = if q16 { rrs_q16_alpha(mem, out_q) } else { rrs_f32_alpha(mem, out_f) };
                 let a = if q16 { f64::from(q) / 65536.0 } else { f64::from(f) };
-                let in_range = (f64::from(RRS_ALPHA_LOWEST)..=f64::from(RRS_ALPHA_HIGHEST)).contains(&a);
+                let in_range =
+                    (f64::from(RRS_ALPHA_LOWEST)..=f64::from(RRS_ALPHA_HIGHEST)).contains(&a);
                 (code, &[RRS_OK, RRS_ERR_NULL, RRS_ERR_OVERLAP], in_range)
             }
             6 => {
@@ -192,7 +226,8 @@ fn call(r: &mut Reader, q16: bool, state: &mut [u128]) {
             }
             _ => {
                 let mut c = r.config();
-                let p: *mut RrsConfig = if out_pick % 8 == 6 { core::ptr::null_mut() } else { &mut c };
+                let p: *mut RrsConfig =
+                    if out_pick % 8 == 6 { core::ptr::null_mut() } else { &mut c };
                 (rrs_config_default(p), &[RRS_OK, RRS_ERR_NULL], true)
             }
         }

@@ -13,11 +13,11 @@ use std::fs::File;
 use std::io::{self, BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
 
+use crate::{ReplayStats, Reward};
 use anyhow::{Context, Result, anyhow};
 use clap::{Parser, Subcommand, ValueEnum};
 use rrs_core::fixed::types::{I16F16, I32F32};
 use rrs_core::{Config, Real, RunningStats, Scale, Shaper, Statistics};
-use crate::{ReplayStats, Reward};
 
 /// Rational Reward Shaping (RRS) of reward streams.
 #[derive(Parser, Debug)]
@@ -274,4 +274,3 @@ pub fn stats(input: &mut dyn BufRead, out: &mut dyn Write) -> Result<()> {
     writeln!(out, "{},{},{},{},{}", s.count, s.mean, s.std, s.min, s.max)?;
     Ok(())
 }
-

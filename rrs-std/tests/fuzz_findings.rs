@@ -41,9 +41,8 @@ fn shaper_with_an_impossible_alpha_state_is_refused_on_load() {
     let good = BatchShaper::<f64>::new(Variant::RrsFixed { alpha: 0.5 }).unwrap();
     let bytes = checkpoint::to_bytes(&good).unwrap();
     let half = 0.5f64.to_le_bytes();
-    let second = (checkpoint::HEADER_LEN + 9..bytes.len() - 8)
-        .find(|&i| bytes[i..i + 8] == half)
-        .unwrap();
+    let second =
+        (checkpoint::HEADER_LEN + 9..bytes.len() - 8).find(|&i| bytes[i..i + 8] == half).unwrap();
     for bad in [0.25f64, 0.0, f64::NAN] {
         let mut b = bytes.clone();
         b[second..second + 8].copy_from_slice(&bad.to_le_bytes());
