@@ -284,9 +284,11 @@ impl_fixed_reward!(I16F16, I32F32);
 
 /// The exact statistics of the last `capacity` rewards, with the rewards themselves in a ring.
 ///
-/// Memory: `capacity * (size_of::<T>() + 8)` bytes at most (ring and two deques of `u32`
-/// positions), allocated at construction but touched only as rewards arrive, so a capacity of
-/// `10^6` costs nothing up front.
+/// Memory: `capacity * (size_of::<T>() + 8)` bytes at most once full (ring and two deques of
+/// `u32` positions; the deques may round up to twice their length). Construction reserves at
+/// most 65536 rewards and the ring doubles from there up to the capacity, so that any capacity
+/// up to `u32::MAX` costs nothing up front; statistics loaded from a checkpoint start from what
+/// it holds (a file's capacity field cannot ask for memory).
 ///
 /// # Examples
 /// ```
@@ -361,14 +363,42 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
         if !consistent {
             return Err("reward statistics: inconsistent ring, head and counts".into());
         }
-        let mut stats = Self::new(capacity).map_err(|e| e.to_string())?;
-        stats.ring = p.ring;
-        stats.head = head;
-        stats.acc = p.acc;
-        stats.since_rebuild = usize::try_from(p.since_rebuild).unwrap_or(usize::MAX);
+        if !acc_fits(&p.acc, &p.ring) {
+            return Err("reward statistics: the stored sums do not fit the rewards".into());
+        }
+        // Nothing is reserved for the capacity a file states (5 bytes can ask for 48 GiB): the
+        // ring and deques hold what the file holds and grow as rewards arrive (`push`).
+        let mut stats = Self {
+            ring: p.ring,
+            capacity,
+            head,
+            acc: p.acc,
+            since_rebuild: usize::try_from(p.since_rebuild).unwrap_or(usize::MAX),
+            max_queue: VecDeque::new(),
+            min_queue: VecDeque::new(),
+        };
         stats.rebuild_queues();
         Ok(stats)
     }
+}
+
+/// Rewards reserved at construction (1 MiB of `f64` and deques); more as they arrive.
+const RESERVE: usize = 1 << 16;
+
+/// Whether a stored accumulator can be the one of `ring`: no NaN anywhere (a NaN makes it
+/// unequal to itself), the empty one for no rewards, else a mean and std within `2^-20` of the
+/// rewards' magnitude of those recomputed from them (rounding and drift stay far below that).
+fn acc_fits<T: Reward>(acc: &T::Acc, ring: &[T]) -> bool {
+    if acc != &acc.clone() {
+        return false;
+    }
+    if ring.is_empty() {
+        return acc == &T::Acc::empty();
+    }
+    let exact = T::Acc::of_slice(ring);
+    let scale = ring.iter().fold(f64::MIN_POSITIVE, |m, r| m.max(r.to_f64().abs()));
+    let close = |a: T, b: T| (a.to_f64() - b.to_f64()).abs() <= scale / (1u64 << 20) as f64;
+    close(acc.mean(), exact.mean()) && close(acc.std(), exact.std())
 }
 
 impl<T: Reward> ReplayStats<T> {
@@ -381,14 +411,17 @@ impl<T: Reward> ReplayStats<T> {
         if capacity == 0 || capacity > u32::MAX as usize {
             return Err(ReplayError::InvalidCapacity { capacity });
         }
+        // Up to RESERVE rewards up front; `push` grows the ring from there, doubling up to the
+        // capacity (a capacity of u32::MAX asks for 48 GiB: an abort where it cannot be had).
+        let reserve = capacity.min(RESERVE);
         Ok(Self {
-            ring: Vec::with_capacity(capacity),
+            ring: Vec::with_capacity(reserve),
             capacity,
             head: 0,
             acc: T::Acc::empty(),
             since_rebuild: 0,
-            max_queue: VecDeque::with_capacity(capacity),
-            min_queue: VecDeque::with_capacity(capacity),
+            max_queue: VecDeque::with_capacity(reserve),
+            min_queue: VecDeque::with_capacity(reserve),
         })
     }
 
@@ -499,6 +532,11 @@ impl<T: Reward> Statistics<T> for ReplayStats<T> {
             }
             self.ring[pos] = x;
         } else {
+            if self.ring.len() == self.ring.capacity() {
+                // Past what `new` or a load reserved: double, up to the capacity.
+                let len = self.ring.len();
+                self.ring.reserve_exact(len.max(16).min(self.capacity - len));
+            }
             self.ring.push(x);
         }
         self.head = if pos + 1 == self.capacity { 0 } else { pos + 1 };
