@@ -355,7 +355,9 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
         }
         let head = usize::try_from(p.head).map_err(|_| "head out of range")?;
         let len = p.ring.len();
+        // `since_rebuild` resets when it reaches the capacity: a saved one is below it.
         let consistent = len <= capacity
+            && p.since_rebuild < capacity as u64
             && head < capacity
             && (len == capacity || head == len)
             && p.acc.count() == len as u64
@@ -373,7 +375,7 @@ impl<T: Reward> TryFrom<Parts<T>> for ReplayStats<T> {
             capacity,
             head,
             acc: p.acc,
-            since_rebuild: usize::try_from(p.since_rebuild).unwrap_or(usize::MAX),
+            since_rebuild: p.since_rebuild as usize,
             max_queue: VecDeque::new(),
             min_queue: VecDeque::new(),
         };

@@ -162,3 +162,22 @@ fn a_huge_statistics_window_costs_nothing_up_front() {
     }
     assert_eq!(stats.len(), 200_000);
 }
+
+/// Finding 6: the pushes since the last rebuild were loaded unchecked; a huge count overflowed
+/// (`attempt to multiply with overflow` in `push`, a wrap in release builds). A saved count is
+/// always below the capacity (it resets there); others are refused.
+#[test]
+fn statistics_with_an_impossible_rebuild_count_are_refused() {
+    use rrs_std::ReplayStats;
+    // The reproducer (fuzz/regressions/checkpoint/stats-since-rebuild-overflow) replays in
+    // tests/fuzz_corpus.rs; here the count alone.
+    let stats = ReplayStats::<f32>::new(8).unwrap();
+    let good = checkpoint::to_bytes(&stats).unwrap();
+    assert_eq!(*good.last().unwrap(), 0, "since_rebuild is the last field");
+    for (count, ok) in [(7u64, true), (8, false), (u64::MAX, false)] {
+        let mut b = good[..good.len() - 1].to_vec();
+        b.extend(postcard::to_allocvec(&count).unwrap());
+        reheader(&mut b);
+        assert_eq!(checkpoint::from_bytes::<ReplayStats<f32>>(&b).is_ok(), ok, "{count}");
+    }
+}
