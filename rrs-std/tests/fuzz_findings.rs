@@ -103,7 +103,7 @@ fn a_checkpoint_capacity_is_not_allocated_up_front() {
     let mut first = ReplayBuffer::new(50, 2, 1, 9).unwrap();
     let push = |b: &mut ReplayBuffer, t: usize| {
         let x = t as f32;
-        b.push(&[x, 1.0], &[-x], x.sin(), &[0.0, x], t % 7 == 0).unwrap();
+        b.push(&[x, 1.0], &[-x], x.sin(), &[0.0, x], t.is_multiple_of(7)).unwrap();
     };
     (0..10).for_each(|t| push(&mut first, t));
     let mut loaded: ReplayBuffer =
