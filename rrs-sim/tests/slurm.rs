@@ -136,7 +136,8 @@ impl Cluster {
 
     fn cmd(&self, program: &str) -> Command {
         let mut c = Command::new(program);
-        c.env("SLURM_CONF", &self.conf).stdin(Stdio::null());
+        // One node: its /tmp is the cluster's shared file system (the clone may live there).
+        c.env("SLURM_CONF", &self.conf).env("RRS_SIM_SHARED_TMP", "1").stdin(Stdio::null());
         c
     }
 

@@ -27,13 +27,20 @@ fn fake(d: &Path, name: &str, body: &str) {
     assert!(Command::new("chmod").arg("755").arg(&p).status().unwrap().success());
 }
 
-/// `rrs-sim sweep ARGS` with the stand-ins first on PATH.
+/// `rrs-sim sweep ARGS` with the stand-ins first on PATH, on a "cluster" whose /tmp is shared
+/// (the test folders are under the target folder, which may itself be under /tmp).
 fn sweep(d: &Path, args: &[&str]) -> Output {
+    sweep_with(d, args, true)
+}
+
+/// [`sweep`], telling it (`shared_tmp`) whether /tmp is shared.
+fn sweep_with(d: &Path, args: &[&str], shared_tmp: bool) -> Output {
     let path = format!("{}:{}", d.join("bin").display(), std::env::var("PATH").unwrap());
     Command::new(env!("CARGO_BIN_EXE_rrs-sim"))
         .arg("sweep")
         .args(args)
         .env("PATH", path)
+        .env("RRS_SIM_SHARED_TMP", if shared_tmp { "1" } else { "0" })
         .stdin(Stdio::null())
         .output()
         .unwrap()
@@ -300,7 +307,7 @@ fn max_submit_dry_run_and_tmp() {
     let submitted: Vec<&str> = jobs.lines().map(|l| l.rsplit('\t').next().unwrap()).collect();
     assert_eq!(submitted, ids[..3]);
     // A folder under /tmp is each node's own: refused.
-    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", "/tmp/rrs-sweep-refused"]);
+    let o = sweep_with(&d, &[plan.to_str().unwrap(), "--out", "/tmp/rrs-sweep-refused"], false);
     assert!(!o.status.success() && text(&o).contains("/tmp/rrs-sweep-refused"), "{}", text(&o));
     assert!(text(&o).contains("share"), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&d);

@@ -49,17 +49,26 @@ fn max_array_size() -> usize {
     }
 }
 
-/// Refuses a sweep folder that the compute nodes cannot see: one under /tmp (or `$TMPDIR`).
+/// Set to `1` on a single-node cluster, whose `/tmp` its only node shares: the check below then
+/// lets a sweep folder under `/tmp` pass (the repository's own Slurm tests run there).
+pub const SHARED_TMP_ENV: &str = "RRS_SIM_SHARED_TMP";
+
+/// Refuses a sweep folder that the compute nodes cannot see: one under /tmp (or `$TMPDIR`),
+/// unless [`SHARED_TMP_ENV`] is `1`.
 ///
 /// # Errors
 /// Naming the folder.
 pub fn check_shared(dir: &Path) -> Result<()> {
+    if std::env::var(SHARED_TMP_ENV).is_ok_and(|v| v == "1") {
+        return Ok(());
+    }
     let tmp = std::env::temp_dir();
     for t in [Path::new("/tmp"), tmp.as_path()] {
         if dir.starts_with(t) {
             bail!(
                 "{} is under {}, which is each node's own: a Slurm sweep's folder must be on a \
-                 file system that the compute nodes share (choose another --out)",
+                 file system that the compute nodes share (choose another --out; on a single-node \
+                 cluster set RRS_SIM_SHARED_TMP=1)",
                 dir.display(),
                 t.display()
             );
