@@ -178,7 +178,20 @@ impl<T: Real> Default for Config<T> {
 ///
 /// For `Shaper<f32>` (running statistics) this is 48 bytes, for `I16F16` 56 (the tests assert
 /// `f32` within 64 bytes, `embedded/check-size` `I16F16` under 64 on the Cortex-M0).
+///
+/// With the `serde` feature it serializes (statistics `S` permitting), and
+/// [`Shaper::from_state`] resumes a shaper from it.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "S: serde::Serialize, T: serde::Serialize, T::Sum: serde::Serialize, \
+                     T::Work: serde::Serialize",
+        deserialize = "S: serde::Deserialize<'de>, T: serde::Deserialize<'de>, \
+                       T::Sum: serde::Deserialize<'de>, T::Work: serde::Deserialize<'de>"
+    ))
+)]
 pub struct State<T: Real, S> {
     /// The reward statistics.
     pub stats: S,
@@ -242,6 +255,44 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     pub fn with_stats(config: Config<T>, stats: S) -> Result<Self, Error> {
         config.validate()?;
         Ok(Self { state: State { stats, alpha: AlphaState::new(&config.alpha) }, config })
+    }
+
+    /// A shaper resuming from a running state that [`state`](Self::state) returned (a
+    /// checkpoint's, for example): it continues exactly where that shaper was, provided
+    /// `config` is the one it ran with.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] when [`Config::validate`] fails, or, as
+    /// [`ConfigError::AlphaNotPositive`], when the state's alpha rule cannot come from
+    /// `config`'s: another alpha than the fixed one, or for the adaptive rule an alpha that is
+    /// not finite and `> 0` or a step count past the window.
+    ///
+    /// # Examples
+    /// ```
+    /// use rrs_core::{Config, Shaper};
+    ///
+    /// let config = Config::<f32>::new().with_adaptive_alpha(3, 0.5, 1.0);
+    /// let mut a = Shaper::<f32>::new(config).unwrap();
+    /// for r in [1.0, 2.0, 4.0, 8.0] {
+    ///     a.observe(r).unwrap();
+    /// }
+    /// let mut b = Shaper::<f32>::from_state(config, a.state().clone()).unwrap();
+    /// assert_eq!(a.step(3.0), b.step(3.0));
+    /// assert_eq!(a.alpha(), b.alpha());
+    /// ```
+    pub fn from_state(config: Config<T>, state: State<T, S>) -> Result<Self, Error> {
+        config.validate()?;
+        let (alpha, n) = (state.alpha.alpha(), state.alpha.steps_in_window());
+        let fits = match config.alpha {
+            AlphaRule::Fixed(a) => alpha == a && n == 0,
+            AlphaRule::Adaptive(Adaptive { window, .. }) => {
+                crate::activation::alpha_valid(alpha) && n < window
+            }
+        };
+        if !fits {
+            return Err(ConfigError::AlphaNotPositive.into());
+        }
+        Ok(Self { config, state })
     }
 
     /// Adds a reward to the statistics and takes one step of the alpha rule.

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::convert::{DType, read, to_reward, write};
 use crate::options::{Options, summary_dict};
-use crate::persist;
+use crate::persist::Persistent;
 use crate::replay::Replay;
 use crate::spec::VariantCode;
 
@@ -188,33 +188,32 @@ impl ReplayStats {
 
     /// The state as bytes (rrs-std's checkpoint format); `ReplayStats.from_bytes` restores it.
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        Ok(PyBytes::new(py, &persist::to_bytes(&self.inner)?))
+        self.checkpoint_bytes(py)
     }
 
     /// Statistics from `to_bytes`'s bytes; they continue bit-identically.
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Self::restored(persist::from_bytes(data)?)
+        Self::from_checkpoint_bytes(data)
     }
 
-    /// Writes the state to a file (atomically).
+    /// Writes the state to a file (atomically: a crash leaves the old file or the new one).
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        persist::save(path, &self.inner)
+        self.save_checkpoint(path)
     }
 
     /// Statistics from a file written by `save`.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        Self::restored(persist::load(path)?)
+        Self::load_checkpoint(path)
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        let from_bytes = py.get_type::<Self>().getattr("from_bytes")?;
-        (from_bytes, (self.to_bytes(py)?,)).into_pyobject(py)
+        self.reduce(py)
     }
 
     fn __eq__(&self, other: &Self) -> bool {
-        self.inner == other.inner
+        self.same_state(other)
     }
 
     fn __repr__(&self) -> String {
@@ -228,15 +227,14 @@ impl ReplayStats {
     }
 }
 
-impl ReplayStats {
-    fn restored(inner: AnyReplay) -> PyResult<Self> {
-        let inner = match inner {
-            AnyReplay::F32(s) => s.restore().map(AnyReplay::F32),
-            AnyReplay::F64(s) => s.restore().map(AnyReplay::F64),
-            AnyReplay::I16F16(s) => s.restore().map(AnyReplay::I16F16),
-            AnyReplay::I32F32(s) => s.restore().map(AnyReplay::I32F32),
-        }
-        .map_err(PyValueError::new_err)?;
-        Ok(Self { inner })
+impl Persistent for ReplayStats {
+    type State = AnyReplay;
+
+    fn state(&self) -> &AnyReplay {
+        &self.inner
+    }
+
+    fn from_state(inner: AnyReplay) -> Self {
+        Self { inner }
     }
 }

@@ -5,13 +5,13 @@ use std::path::PathBuf;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
-use rrs_core::Real;
+use rrs_core::{Real, Statistics};
 use rrs_core::fixed::types::{I16F16, I32F32};
 use serde::{Deserialize, Serialize};
 
 use crate::convert::{DType, read, to_reward, write};
 use crate::options::{Options, summary_dict};
-use crate::persist;
+use crate::persist::Persistent;
 use crate::spec::AlphaSpec;
 use crate::stream::Stream;
 
@@ -178,7 +178,7 @@ impl Shaper {
     /// Number of rewards the statistics hold.
     #[getter]
     fn count(&self) -> u64 {
-        each!(&self.inner, s => s.stats().summary().map_or(0, |x| x.count))
+        each!(&self.inner, s => s.stats().count())
     }
 
     /// The reward type: "float32", "float64", "i16f16" or "i32f32".
@@ -195,33 +195,32 @@ impl Shaper {
 
     /// The state as bytes (rrs-std's checkpoint format); `Shaper.from_bytes` restores it.
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        Ok(PyBytes::new(py, &persist::to_bytes(&self.inner)?))
+        self.checkpoint_bytes(py)
     }
 
-    /// A shaper from `to_bytes`'s bytes; continues bit-identically.
+    /// A shaper from `to_bytes`'s bytes; it continues bit-identically.
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Self::restored(persist::from_bytes(data)?)
+        Self::from_checkpoint_bytes(data)
     }
 
     /// Writes the state to a file (atomically: a crash leaves the old file or the new one).
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        persist::save(path, &self.inner)
+        self.save_checkpoint(path)
     }
 
     /// A shaper from a file written by `save`.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        Self::restored(persist::load(path)?)
+        Self::load_checkpoint(path)
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        let from_bytes = py.get_type::<Self>().getattr("from_bytes")?;
-        (from_bytes, (self.to_bytes(py)?,)).into_pyobject(py)
+        self.reduce(py)
     }
 
     fn __eq__(&self, other: &Self) -> bool {
-        self.inner == other.inner
+        self.same_state(other)
     }
 
     fn __repr__(&self) -> String {
@@ -239,21 +238,20 @@ impl Shaper {
                 spec.scale.name(),
                 spec.activation.name(),
                 s.stats().window().map_or("None".to_string(), |w| w.to_string()),
-                s.stats().summary().map_or(0, |x| x.count),
+                s.stats().count(),
             )
         })
     }
 }
 
-impl Shaper {
-    fn restored(inner: AnyStream) -> PyResult<Self> {
-        let err = crate::convert::value_error;
-        let inner = match inner {
-            AnyStream::F32(s) => AnyStream::F32(s.restore().map_err(err)?),
-            AnyStream::F64(s) => AnyStream::F64(s.restore().map_err(err)?),
-            AnyStream::I16F16(s) => AnyStream::I16F16(s.restore().map_err(err)?),
-            AnyStream::I32F32(s) => AnyStream::I32F32(s.restore().map_err(err)?),
-        };
-        Ok(Self { inner })
+impl Persistent for Shaper {
+    type State = AnyStream;
+
+    fn state(&self) -> &AnyStream {
+        &self.inner
+    }
+
+    fn from_state(inner: AnyStream) -> Self {
+        Self { inner }
     }
 }

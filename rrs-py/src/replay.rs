@@ -11,7 +11,10 @@ use crate::spec::{Spec, VariantCode};
 use crate::stream::WINDOW_F64_LIMIT;
 
 /// A replay buffer's reward statistics and the shaper of its sampled batches.
+///
+/// Deserializing checks that the stored options still make a valid shaper, and the same one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Unchecked<T>")]
 #[serde(bound(
     serialize = "T::Sum: Serialize, T::Work: Serialize",
     deserialize = "T::Sum: Deserialize<'de>, T::Work: Deserialize<'de>"
@@ -21,6 +24,28 @@ pub struct Replay<T: Reward> {
     variant: VariantCode,
     stats: ReplayStats<T>,
     shaper: BatchShaper<T>,
+}
+
+/// A deserialized [`Replay`] before its check.
+#[derive(Deserialize)]
+#[serde(bound(deserialize = "T::Sum: Deserialize<'de>, T::Work: Deserialize<'de>"))]
+struct Unchecked<T: Reward> {
+    spec: Spec,
+    variant: VariantCode,
+    stats: ReplayStats<T>,
+    shaper: BatchShaper<T>,
+}
+
+impl<T: Reward> TryFrom<Unchecked<T>> for Replay<T> {
+    type Error = String;
+
+    fn try_from(u: Unchecked<T>) -> Result<Self, String> {
+        let fresh = Self::shaper(&u.spec, u.variant).map_err(|e| e.to_string())?;
+        if fresh.config() != u.shaper.config() || fresh.variant() != u.shaper.variant() {
+            return Err("replay statistics: the stored options do not match the shaper".into());
+        }
+        Ok(Self { spec: u.spec, variant: u.variant, stats: u.stats, shaper: u.shaper })
+    }
 }
 
 impl<T: Reward> Replay<T> {
@@ -42,18 +67,6 @@ impl<T: Reward> Replay<T> {
             config.eps,
             config.activation,
         )
-    }
-
-    /// After deserializing: the options must still make a valid shaper, and the same one.
-    ///
-    /// # Errors
-    /// A message when they do not.
-    pub fn restore(self) -> Result<Self, String> {
-        let fresh = Self::shaper(&self.spec, self.variant).map_err(|e| e.to_string())?;
-        if fresh.config() != self.shaper.config() || fresh.variant() != self.shaper.variant() {
-            return Err("replay statistics: the stored options do not match the shaper".into());
-        }
-        Ok(self)
     }
 
     /// The options.

@@ -131,8 +131,7 @@ fn serialized_state_resumes_bit_identically() {
             let rewards: Vec<f32> = (0..23).map(|i| ((i * 13) % 9) as f32 - 2.5).collect();
             a.observe(&rewards).unwrap();
             let bytes = checkpoint::to_bytes(&a).unwrap();
-            let mut b: Stream<f32> =
-                checkpoint::from_bytes::<Stream<f32>>(&bytes).unwrap().restore().unwrap();
+            let mut b: Stream<f32> = checkpoint::from_bytes(&bytes).unwrap();
             assert_eq!(a, b);
             let (mut ya, mut yb) = (rewards.clone(), rewards.clone());
             a.step(&mut ya).unwrap();
@@ -140,6 +139,27 @@ fn serialized_state_resumes_bit_identically() {
             assert_eq!(ya, yb);
             assert_eq!(a, b);
         }
+    }
+}
+
+#[test]
+fn a_state_that_does_not_fit_its_options_is_refused() {
+    let spec = |alpha| Spec {
+        scale: ScaleCode::Max,
+        eps: None,
+        alpha: AlphaSpec::Fixed(alpha),
+        activation: ActivationCode::Exact,
+    };
+    let mut a = Stream::<f64>::new(spec(0.5), None).unwrap();
+    a.observe(&[1.0, 2.0]).unwrap();
+    // The same layout as a stream's checkpoint: options, then running state.
+    let same = checkpoint::to_bytes(&(spec(0.5), a.state())).unwrap();
+    assert_eq!(checkpoint::from_bytes::<Stream<f64>>(&same).unwrap(), a);
+    // Postcard reports a refusal by `TryFrom` without its text: only the kind is checked.
+    for wrong in [spec(1.0), spec(-1.0)] {
+        let bytes = checkpoint::to_bytes(&(wrong, a.state())).unwrap();
+        let err = checkpoint::from_bytes::<Stream<f64>>(&bytes).unwrap_err();
+        assert!(matches!(err, checkpoint::CheckpointError::Decode(_)), "{err}");
     }
 }
 

@@ -29,7 +29,18 @@ use crate::stats::{Statistics, Summary};
 /// assert!(stats.push(f32::NAN).is_err());
 /// assert_eq!(stats.count(), 4);
 /// ```
+///
+/// With the `serde` feature the statistics serialize (moments and extremes), so that a
+/// checkpoint resumes them bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "T: serde::Serialize, T::Moments: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, T::Moments: serde::Deserialize<'de>"
+    ))
+)]
 pub struct RunningStats<T: Real> {
     moments: T::Moments,
     min: T,
