@@ -1,15 +1,21 @@
 """Benchmarks of rrs.sb3.RRSReplayBuffer, side by side, one run (not a test: timings only).
 
-1. ``sample(256)`` of RRSReplayBuffer against SB3's ReplayBuffer, both holding 10^6 Hopper-v5
-   shaped transitions (goal: at most 5% slower).
-   Also the same RRS buffer sampled with its shaping hook removed, which isolates what RRS
-   adds from the memory layout of two different 10^6-transition buffers.
-2. The statistics' update per ``add``: rrs-std's exact statistics under eviction
-   (``ReplayStats.push`` of one reward) against the paper's method, recomputing mean, std, min
+1. ``sample(256)`` of RRSReplayBuffer against SB3's ReplayBuffer, both holding the same 10^6
+   Hopper-v5 shaped transitions (goal: at most 5% slower), drawing the same indices (NumPy's
+   global generator is reseeded before each side's calls). Two pairings:
+   * separate buffers, each with its own 10^6-transition arrays (112 MB), as a user has them;
+     their memory placement alone (pages, cache sets) can make one a few percent faster than
+     the other whatever the class;
+   * the same memory: an RRSReplayBuffer whose arrays are the SB3 buffer's, so that only the
+     code path differs (what RRS adds: its reward hook).
+   Also what the hook's work costs alone (``ReplayStats.shape`` of 256 rewards, in place).
+2. The statistics' update per ``add`` at 10^6 rewards: rrs-std's exact statistics under eviction
+   (``ReplayStats.push`` of one reward, and with the conversion of SB3's reward argument that
+   ``RRSReplayBuffer.add`` makes first) against the paper's method, recomputing mean, std, min
    and max over the buffer's 10^6 rewards (goal: at least 1000x faster).
 
-Each figure is the median of rounds that alternate the two sides (so that a busy machine
-slows both alike), torch on one thread. Usage:
+Each figure is the median (and the minimum) of rounds that alternate the sides, so that a busy
+machine slows both alike; torch on one thread. Usage:
 
     python rrs-py/bench/bench_sb3.py [--size 1000000] [--rounds 15]
 """
@@ -23,11 +29,15 @@ import torch
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 
+from rrs import ReplayStats
 from rrs.sb3 import RRSReplayBuffer
 
+ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
-def filled(cls, size, rng, **kwargs):
+
+def filled(cls, size, seed, **kwargs):
     """A full buffer of `size` transitions (written directly: only sampling is timed)."""
+    rng = np.random.default_rng(seed)
     obs = spaces.Box(-np.inf, np.inf, (11,), np.float32)
     act = spaces.Box(-1.0, 1.0, (3,), np.float32)
     buf = cls(size, obs, act, device="cpu", n_envs=1, **kwargs)
@@ -42,16 +52,19 @@ def filled(cls, size, rng, **kwargs):
     return buf
 
 
-def unhooked(fn, hook):
-    """`fn()` with RRSReplayBuffer's reward hook replaced by SB3's identity."""
-    RRSReplayBuffer._normalize_reward = lambda self, reward, env=None: reward
-    try:
-        return fn()
-    finally:
-        RRSReplayBuffer._normalize_reward = hook
+def sharing(src, size):
+    """An RRSReplayBuffer over `src`'s arrays (same memory), with the statistics of its rewards."""
+    buf = RRSReplayBuffer(1, src.observation_space, src.action_space, device="cpu")
+    buf.buffer_size, buf.pos, buf.full = src.buffer_size, 0, True
+    for name in ARRAYS:
+        setattr(buf, name, getattr(src, name))
+    buf.rrs_stats = ReplayStats(size, "float32")  # RRSReplayBuffer's default options
+    buf.rrs_stats.push(src.rewards.ravel())
+    return buf
 
 
-def per_call(fn, calls):
+def per_call(fn, calls, seed):
+    np.random.seed(seed)
     start = time.perf_counter()
     for _ in range(calls):
         fn()
@@ -59,11 +72,17 @@ def per_call(fn, calls):
 
 
 def alternate(a, b, calls, rounds):
+    """(median, min) per call of `a` and of `b`, alternating them `rounds` times."""
     ta, tb = [], []
-    for _ in range(rounds):
-        ta.append(per_call(a, calls))
-        tb.append(per_call(b, calls))
-    return statistics.median(ta), statistics.median(tb)
+    for r in range(rounds):
+        ta.append(per_call(a, calls, r))
+        tb.append(per_call(b, calls, r))
+    return (statistics.median(ta), min(ta)), (statistics.median(tb), min(tb))
+
+
+def row(name, base, ours, goal):
+    print(f"  {name:44s} {base[0] * 1e6:8.1f} {ours[0] * 1e6:8.1f}   "
+          f"{ours[0] / base[0]:6.3f} ({ours[1] / base[1]:.3f})  {goal}")
 
 
 def main():
@@ -72,34 +91,44 @@ def main():
     parser.add_argument("--rounds", type=int, default=15)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    rng = np.random.default_rng(0)
-    sb3_buf = filled(ReplayBuffer, args.size, rng)
-    rrs_buf = filled(RRSReplayBuffer, args.size, np.random.default_rng(0))
-    np.random.seed(0)
+    sb3_buf = filled(ReplayBuffer, args.size, 0)
+    rrs_buf = filled(RRSReplayBuffer, args.size, 0)
+    shared = sharing(sb3_buf, args.size)
+    assert rrs_buf.rrs_stats == shared.rrs_stats
 
-    t_sb3, t_rrs = alternate(lambda: sb3_buf.sample(256), lambda: rrs_buf.sample(256), 300, args.rounds)
-    print(f"sample(256) at {args.size} transitions (median of {args.rounds} rounds)")
-    print(f"  SB3 ReplayBuffer     {t_sb3 * 1e6:9.1f} us")
-    print(f"  RRSReplayBuffer      {t_rrs * 1e6:9.1f} us   ratio {t_rrs / t_sb3:.3f} (goal <= 1.05)")
-    # The same RRS buffer (the same memory) sampled without its shaping hook: what RRS adds.
-    plain = lambda: ReplayBuffer.sample(rrs_buf, 256)  # noqa: E731
-    hook = RRSReplayBuffer._normalize_reward
-    t_rrs2, t_plain = alternate(
-        lambda: rrs_buf.sample(256), lambda: unhooked(plain, hook), 300, args.rounds
-    )
-    print(f"  same RRS buffer, no shaping {t_plain * 1e6:6.1f} us   RRS {t_rrs2 * 1e6:.1f} us: ratio {t_rrs2 / t_plain:.3f}")
+    print(f"sample(256) at {args.size} transitions, median of {args.rounds} rounds of 300 calls "
+          "(ratio of minima in brackets)")
+    print(f"  {'':44s} {'SB3 us':>8s} {'RRS us':>8s}   ratio")
+    sample = lambda buf: lambda: buf.sample(256)  # noqa: E731
+    base, ours = alternate(sample(sb3_buf), sample(rrs_buf), 300, args.rounds)
+    row("separate buffers (own arrays each)", base, ours, "goal <= 1.05")
+    base, ours = alternate(sample(sb3_buf), sample(shared), 300, args.rounds)
+    row("same memory (RRS buffer over SB3's arrays)", base, ours, "goal <= 1.05")
+    raw = sb3_buf.rewards[np.random.default_rng(1).integers(0, args.size, 256), 0]
+    out = np.empty_like(raw)
     stats = rrs_buf.rrs_stats
-    rewards = rrs_buf.rewards
+    hook, _ = alternate(lambda: stats.shape(raw, out=out), lambda: None, 2000, args.rounds)
+    print(f"  the hook's shaping alone (ReplayStats.shape of 256, out=): {hook[0] * 1e6:.1f} us "
+          f"= {hook[0] / base[0]:.1%} of SB3's sample")
+
+    rewards = rrs_buf.rewards[: args.size]
     one = np.array([0.5], dtype=np.float32)
+    reward = np.array([0.5], dtype=np.float32)  # what a VecEnv passes to add
 
     def recompute():  # the paper's method: the buffer's statistics from scratch
-        r = rewards[: args.size]
-        return r.mean(), r.std(), r.min(), r.max()
+        return rewards.mean(), rewards.std(), rewards.min(), rewards.max()
 
-    t_push, t_recompute = alternate(lambda: stats.push(one), recompute, 20, args.rounds)
-    print(f"statistics update per add at {args.size} rewards")
-    print(f"  recompute (paper)    {t_recompute * 1e6:9.1f} us")
-    print(f"  ReplayStats.push     {t_push * 1e6:9.3f} us   speed-up {t_recompute / t_push:,.0f}x (goal >= 1000x)")
+    def add_path():  # RRSReplayBuffer.add's statistics work, conversion included
+        stats.push(np.asarray(reward, dtype=np.float32).reshape(1))
+
+    print(f"statistics update per add at {args.size} rewards, median of {args.rounds} rounds "
+          "(ratio of minima in brackets)")
+    print(f"  {'':44s} {'paper us':>8s} {'RRS us':>8s}   speed-up")
+    for name, fn in [("ReplayStats.push(one reward)", lambda: stats.push(one)),
+                     ("the same with add's np.asarray + reshape", add_path)]:
+        paper, ours = alternate(recompute, fn, 20, args.rounds)
+        print(f"  {name:44s} {paper[0] * 1e6:8.1f} {ours[0] * 1e6:8.3f}   "
+              f"{paper[0] / ours[0]:6,.0f}x ({paper[1] / ours[1]:,.0f}x)  goal >= 1000x")
 
 
 if __name__ == "__main__":

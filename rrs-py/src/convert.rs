@@ -11,13 +11,58 @@ pub fn value_error(e: Error) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// Rewards taken from a NumPy array, as `f64` (exact for float32 and float64), and whether the
-/// array was float32 (the result comes back in the input's dtype).
-pub struct Input {
-    /// The values, in order.
-    pub values: Vec<f64>,
-    /// The input's dtype was float32.
-    pub f32: bool,
+/// Rewards copied from a NumPy array in its own dtype (one copy, which stays valid while the
+/// GIL is released); the result comes back in that dtype.
+pub enum Input {
+    /// From a float32 array.
+    F32(Vec<f32>),
+    /// From a float64 array.
+    F64(Vec<f64>),
+}
+
+impl Input {
+    /// Number of rewards.
+    pub fn len(&self) -> usize {
+        match self {
+            Self::F32(v) => v.len(),
+            Self::F64(v) => v.len(),
+        }
+    }
+
+    /// Never: [`read`] refuses empty arrays.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether the input was float32.
+    pub fn is_f32(&self) -> bool {
+        matches!(self, Self::F32(_))
+    }
+}
+
+/// The array as a 1-D float32 or float64 array, or the error naming what it is instead.
+fn checked_1d<'a, 'py>(
+    rewards: &'a Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<&'a Bound<'py, PyUntypedArray>> {
+    let Ok(array) = rewards.cast::<PyUntypedArray>() else {
+        let kind = rewards.get_type().name()?;
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be a numpy.ndarray of float32 or float64, not {kind} (use np.asarray)"
+        )));
+    };
+    if array.ndim() != 1 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must be a 1-D array, got shape {:?} (use .ravel())",
+            array.shape()
+        )));
+    }
+    Ok(array)
+}
+
+/// Copies a contiguous array with one `memcpy`, any other element by element.
+fn copied<T: numpy::Element + Copy>(a: &Bound<'_, PyArray1<T>>) -> Vec<T> {
+    a.to_vec().unwrap_or_else(|_| a.readonly().as_array().iter().copied().collect())
 }
 
 /// Reads a 1-D, non-empty float32 or float64 array.
@@ -26,28 +71,15 @@ pub struct Input {
 /// `TypeError` for anything else than such an array (a list, a float, another dtype),
 /// `ValueError` for another number of dimensions or an empty array.
 pub fn read(rewards: &Bound<'_, PyAny>) -> PyResult<Input> {
-    let Ok(array) = rewards.cast::<PyUntypedArray>() else {
-        let kind = rewards.get_type().name()?;
-        return Err(PyTypeError::new_err(format!(
-            "rewards must be a numpy.ndarray of float32 or float64, not {kind} (use np.asarray)"
-        )));
-    };
-    if array.ndim() != 1 {
-        return Err(PyValueError::new_err(format!(
-            "rewards must be a 1-D array, got shape {:?} (use .ravel())",
-            array.shape()
-        )));
-    }
+    let array = checked_1d(rewards, "rewards")?;
     if array.len() == 0 {
         return Err(PyValueError::new_err("rewards is an empty array"));
     }
     if let Ok(a) = array.cast::<PyArray1<f32>>() {
-        let values = a.readonly().as_array().iter().map(|&x| f64::from(x)).collect();
-        return Ok(Input { values, f32: true });
+        return Ok(Input::F32(copied(a)));
     }
     if let Ok(a) = array.cast::<PyArray1<f64>>() {
-        let values = a.readonly().as_array().to_vec();
-        return Ok(Input { values, f32: false });
+        return Ok(Input::F64(copied(a)));
     }
     Err(PyTypeError::new_err(format!(
         "rewards must have dtype float32 or float64, not {}",
@@ -58,20 +90,21 @@ pub fn read(rewards: &Bound<'_, PyAny>) -> PyResult<Input> {
 /// Converts exactly where the type can hold the value: NaN and infinities give
 /// [`Error::NonFinite`] (rrs-core's message), a finite value beyond the type's range
 /// `OutOfRange` with the range; float64 to float32 rounds to nearest.
-pub fn to_reward<T: Real>(values: &[f64]) -> Result<Vec<T>, String> {
+pub fn to_reward<T: Real>(input: &Input) -> Result<Vec<T>, String> {
     let (lo, hi) = (T::MIN.to_f64(), T::MAX.to_f64());
-    values
-        .iter()
-        .map(|&x| {
-            if !x.is_finite() {
-                Err(Error::NonFinite.to_string())
-            } else if x < lo || x > hi {
-                Err(format!("reward {x} is outside the range of {} [{lo}, {hi}]", T::NAME))
-            } else {
-                Ok(T::from_f64(x))
-            }
-        })
-        .collect()
+    let one = |x: f64| {
+        if !x.is_finite() {
+            Err(Error::NonFinite.to_string())
+        } else if x < lo || x > hi {
+            Err(format!("reward {x} is outside the range of {} [{lo}, {hi}]", T::NAME))
+        } else {
+            Ok(T::from_f64(x))
+        }
+    };
+    match input {
+        Input::F32(v) => v.iter().map(|&x| one(f64::from(x))).collect(),
+        Input::F64(v) => v.iter().map(|&x| one(x)).collect(),
+    }
 }
 
 /// A result array in the input's dtype.
@@ -81,6 +114,50 @@ pub fn write<'py, T: Real>(py: Python<'py>, values: &[T], f32: bool) -> Bound<'p
     } else {
         PyArray1::from_vec(py, values.iter().map(|v| v.to_f64()).collect()).into_any()
     }
+}
+
+/// The results of `input` either in a new array (`out = None`) or written into `out`, which
+/// must be a writeable 1-D array of the input's dtype and length (the input itself may be it:
+/// in-place shaping); returns the array written.
+///
+/// # Errors
+/// `TypeError` or `ValueError` for an `out` that does not fit; nothing is written then.
+pub fn write_out<'py, T: Real>(
+    py: Python<'py>,
+    values: &[T],
+    input: &Input,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let Some(out) = out else { return Ok(write(py, values, input.is_f32())) };
+    let array = checked_1d(out, "out")?;
+    if array.len() != values.len() {
+        return Err(PyValueError::new_err(format!(
+            "out has {} elements, rewards {}",
+            array.len(),
+            values.len()
+        )));
+    }
+    let not_writeable = |e| PyValueError::new_err(format!("out is not writeable: {e}"));
+    match input {
+        Input::F32(_) if let Ok(a) = array.cast::<PyArray1<f32>>() => {
+            let mut a = a.try_readwrite().map_err(not_writeable)?;
+            let mut view = a.as_array_mut();
+            view.iter_mut().zip(values).for_each(|(d, v)| *d = v.to_f64() as f32);
+        }
+        Input::F64(_) if let Ok(a) = array.cast::<PyArray1<f64>>() => {
+            let mut a = a.try_readwrite().map_err(not_writeable)?;
+            let mut view = a.as_array_mut();
+            view.iter_mut().zip(values).for_each(|(d, v)| *d = v.to_f64());
+        }
+        _ => {
+            let want = if input.is_f32() { "float32" } else { "float64" };
+            return Err(PyTypeError::new_err(format!(
+                "out must have the dtype of rewards ({want}), not {}",
+                array.dtype()
+            )));
+        }
+    }
+    Ok(out.clone())
 }
 
 /// The reward types, by their Python names.

@@ -9,7 +9,7 @@ use rrs_core::{Real, Statistics};
 use rrs_core::fixed::types::{I16F16, I32F32};
 use serde::{Deserialize, Serialize};
 
-use crate::convert::{DType, read, to_reward, write};
+use crate::convert::{DType, read, to_reward, write, write_out};
 use crate::options::{Options, summary_dict};
 use crate::persist::Persistent;
 use crate::spec::AlphaSpec;
@@ -116,28 +116,31 @@ impl Shaper {
     /// step of the alpha rule each. On error nothing changes.
     fn observe(&mut self, py: Python<'_>, rewards: &Bound<'_, PyAny>) -> PyResult<()> {
         let input = read(rewards)?;
-        each!(&mut self.inner, s => crate::convert::run(py, input.values.len(), || -> Result<(), String> {
-            let v = to_reward(&input.values)?;
+        each!(&mut self.inner, s => crate::convert::run(py, input.len(), || -> Result<(), String> {
+            let v = to_reward(&input)?;
             s.observe(&v).map_err(|e| e.to_string())
         }))
         .map_err(PyValueError::new_err)
     }
 
     /// The rewards shaped with the current statistics and alpha, in the input's dtype; changes
-    /// nothing.
+    /// nothing. With `out` (a writeable 1-D array of the rewards' dtype and length, `rewards`
+    /// itself for in place) the results go there and `out` is returned.
+    #[pyo3(signature = (rewards, out = None))]
     fn shape<'py>(
         &self,
         py: Python<'py>,
         rewards: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let input = read(rewards)?;
         each!(&self.inner, s => {
-            let out = crate::convert::run(py, input.values.len(), || -> Result<_, String> {
-                let mut v = to_reward(&input.values)?;
+            let shaped = crate::convert::run(py, input.len(), || -> Result<_, String> {
+                let mut v = to_reward(&input)?;
                 s.shape(&mut v).map_err(|e| e.to_string())?;
                 Ok(v)
             }).map_err(PyValueError::new_err)?;
-            Ok(write(py, &out, input.f32))
+            write_out(py, &shaped, &input, out)
         })
     }
 
@@ -150,12 +153,12 @@ impl Shaper {
     ) -> PyResult<Bound<'py, PyAny>> {
         let input = read(rewards)?;
         each!(&mut self.inner, s => {
-            let out = crate::convert::run(py, input.values.len(), || -> Result<_, String> {
-                let mut v = to_reward(&input.values)?;
+            let out = crate::convert::run(py, input.len(), || -> Result<_, String> {
+                let mut v = to_reward(&input)?;
                 s.step(&mut v).map_err(|e| e.to_string())?;
                 Ok(v)
             }).map_err(PyValueError::new_err)?;
-            Ok(write(py, &out, input.f32))
+            Ok(write(py, &out, input.is_f32()))
         })
     }
 

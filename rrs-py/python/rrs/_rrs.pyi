@@ -60,8 +60,10 @@ class Shaper:
     ) -> None: ...
     def observe(self, rewards: FloatArray) -> None:
         """Adds the rewards to the statistics in order, one alpha-rule step each."""
-    def shape(self, rewards: FloatArray) -> FloatArray:
-        """The rewards shaped with the current statistics and alpha; changes nothing."""
+    def shape(self, rewards: FloatArray, out: Optional[FloatArray] = None) -> FloatArray:
+        """The rewards shaped with the current statistics and alpha; changes nothing. With
+        ``out`` (a writeable 1-D array of the rewards' dtype and length, ``rewards`` itself for
+        in place) the results go there and ``out`` is returned."""
     def step(self, rewards: FloatArray) -> FloatArray:
         """Observe then shape each reward in turn (the stream contract)."""
     def reset(self) -> None:
@@ -120,8 +122,10 @@ class ReplayStats:
     ) -> None: ...
     def push(self, rewards: FloatArray) -> None:
         """Stores the rewards in order (evicting the oldest once full)."""
-    def shape(self, rewards: FloatArray) -> FloatArray:
-        """Sampled rewards shaped with the statistics now; changes nothing."""
+    def shape(self, rewards: FloatArray, out: Optional[FloatArray] = None) -> FloatArray:
+        """Sampled rewards shaped with the statistics now; changes nothing. With ``out`` (a
+        writeable 1-D array of the rewards' dtype and length, ``rewards`` itself for in
+        place) the results go there and ``out`` is returned."""
     def summary(self) -> Optional[Summary]:
         """count, mean, std (ddof 0), min, max of the rewards held; None when empty."""
     def values(self) -> FloatArray:

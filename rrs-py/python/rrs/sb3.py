@@ -20,7 +20,6 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from rrs._rrs import ReplayStats
@@ -102,22 +101,21 @@ class RRSReplayBuffer(ReplayBuffer):
         self.rrs_stats.push(rewards)
         super().add(obs, next_obs, action, reward, done, infos)
 
-    def _get_samples(
-        self, batch_inds: np.ndarray, env: Optional[VecNormalize] = None
-    ) -> ReplayBufferSamples:
+    def _normalize_reward(  # type: ignore[override]
+        self, reward: np.ndarray, env: Optional[VecNormalize] = None
+    ) -> np.ndarray:
+        """SB3's reward hook inside ``_get_samples``: the sampled raw rewards (float32,
+        ``(batch, 1)``, a fresh copy made by SB3's indexing) shaped in place with the
+        statistics now, just before SB3 turns them into a tensor."""
         if env is not None and getattr(env, "norm_reward", False):
             raise ValueError(
                 "RRSReplayBuffer shapes raw rewards: use VecNormalize(norm_reward=False)"
             )
-        # SB3's sampling, whose reward hook (below) shapes the sampled raw rewards.
-        return super()._get_samples(batch_inds, env)
-
-    def _normalize_reward(  # type: ignore[override]
-        self, reward: np.ndarray, env: Optional[VecNormalize] = None
-    ) -> np.ndarray:
-        """The sampled raw rewards (float32, ``(batch, 1)``) shaped with the statistics now,
-        before SB3 turns them into a tensor."""
-        return self.rrs_stats.shape(reward.ravel()).reshape(reward.shape)
+        if not reward.flags.c_contiguous:  # not what SB3 passes: a new array, then
+            return self.rrs_stats.shape(reward.ravel()).reshape(reward.shape)
+        flat = reward.reshape(-1)  # a view of `reward`
+        self.rrs_stats.shape(flat, out=flat)
+        return reward
 
     def reset(self) -> None:
         super().reset()
