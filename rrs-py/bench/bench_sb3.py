@@ -10,14 +10,14 @@
      code path differs (what RRS adds: its reward hook).
    Also what the hook's work costs alone (``ReplayStats.shape`` of 256 rewards, in place).
 2. The statistics' update per ``add`` at 10^6 rewards: rrs-std's exact statistics under eviction
-   (``ReplayStats.push`` of one reward, and with the conversion of SB3's reward argument that
-   ``RRSReplayBuffer.add`` makes first) against the paper's method, recomputing mean, std, min
+   (``ReplayStats.push`` of one reward, and as ``RRSReplayBuffer.add`` does it, with its check
+   of SB3's reward argument) against the paper's method, recomputing mean, std, min
    and max over the buffer's 10^6 rewards (goal: at least 1000x faster).
 
-Each figure is the median (and the minimum) of rounds that alternate the sides, so that a busy
-machine slows both alike; torch on one thread. Usage:
+Each figure is the median (and the minimum) of short blocks that alternate the sides, so that
+a busy machine slows both alike; torch on one thread. Usage:
 
-    python rrs-py/bench/bench_sb3.py [--size 1000000] [--rounds 15]
+    python rrs-py/bench/bench_sb3.py [--size 1000000] [--rounds 150]
 """
 
 import argparse
@@ -63,20 +63,35 @@ def sharing(src, size):
     return buf
 
 
+class Unhooked(RRSReplayBuffer):
+    """RRSReplayBuffer with SB3's reward hook (the identity) instead of RRS's."""
+
+    def _normalize_reward(self, reward, env=None):
+        return reward
+
+
+def unhooked(buf):
+    """`buf` (the same arrays and statistics) without RRS's reward hook."""
+    plain = object.__new__(Unhooked)
+    plain.__dict__ = buf.__dict__
+    return plain
+
+
 def per_call(fn, calls, seed):
-    np.random.seed(seed)
+    np.random.seed(seed)  # both sides of a round draw the same indices
     start = time.perf_counter()
     for _ in range(calls):
         fn()
     return (time.perf_counter() - start) / calls
 
 
-def alternate(a, b, calls, rounds):
-    """(median, min) per call of `a` and of `b`, alternating them `rounds` times."""
+def alternate(a, b, rounds, calls_a, calls_b=None):
+    """(median, min) per call of `a` and of `b` over `rounds` short blocks that alternate them
+    (a few milliseconds each, so that a load that comes and goes slows both alike)."""
     ta, tb = [], []
     for r in range(rounds):
-        ta.append(per_call(a, calls, r))
-        tb.append(per_call(b, calls, r))
+        ta.append(per_call(a, calls_a, r))
+        tb.append(per_call(b, calls_b or calls_a, r))
     return (statistics.median(ta), min(ta)), (statistics.median(tb), min(tb))
 
 
@@ -88,7 +103,7 @@ def row(name, base, ours, goal):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--size", type=int, default=1_000_000)
-    parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--rounds", type=int, default=150)
     args = parser.parse_args()
     torch.set_num_threads(1)
     sb3_buf = filled(ReplayBuffer, args.size, 0)
@@ -96,19 +111,26 @@ def main():
     shared = sharing(sb3_buf, args.size)
     assert rrs_buf.rrs_stats == shared.rrs_stats
 
-    print(f"sample(256) at {args.size} transitions, median of {args.rounds} rounds of 300 calls "
+    print(f"sample(256) at {args.size} transitions, median of {args.rounds} blocks of 20 calls "
           "(ratio of minima in brackets)")
     print(f"  {'':44s} {'SB3 us':>8s} {'RRS us':>8s}   ratio")
     sample = lambda buf: lambda: buf.sample(256)  # noqa: E731
-    base, ours = alternate(sample(sb3_buf), sample(rrs_buf), 300, args.rounds)
+    base, ours = alternate(sample(sb3_buf), sample(rrs_buf), args.rounds, 20)
     row("separate buffers (own arrays each)", base, ours, "goal <= 1.05")
-    base, ours = alternate(sample(sb3_buf), sample(shared), 300, args.rounds)
+    base, ours = alternate(sample(sb3_buf), sample(shared), args.rounds, 20)
     row("same memory (RRS buffer over SB3's arrays)", base, ours, "goal <= 1.05")
+    base, ours = alternate(sample(sb3_buf), sample(unhooked(shared)), args.rounds, 20)
+    row("  the same without the RRS hook (SB3's)", base, ours, "(the rest: glue, noise)")
     raw = sb3_buf.rewards[np.random.default_rng(1).integers(0, args.size, 256), 0]
-    out = np.empty_like(raw)
+    batch = np.empty_like(raw)
     stats = rrs_buf.rrs_stats
-    hook, _ = alternate(lambda: stats.shape(raw, out=out), lambda: None, 2000, args.rounds)
-    print(f"  the hook's shaping alone (ReplayStats.shape of 256, out=): {hook[0] * 1e6:.1f} us "
+
+    def in_place():  # the hook's work: 256 sampled rewards shaped in place
+        batch[:] = raw
+        stats.shape(batch, out=batch)
+
+    hook, _ = alternate(in_place, lambda: None, args.rounds, 200)
+    print(f"  the hook's shaping alone, outside sample (256 in place): {hook[0] * 1e6:.1f} us "
           f"= {hook[0] / base[0]:.1%} of SB3's sample")
 
     rewards = rrs_buf.rewards[: args.size]
@@ -118,15 +140,15 @@ def main():
     def recompute():  # the paper's method: the buffer's statistics from scratch
         return rewards.mean(), rewards.std(), rewards.min(), rewards.max()
 
-    def add_path():  # RRSReplayBuffer.add's statistics work, conversion included
-        stats.push(np.asarray(reward, dtype=np.float32).reshape(1))
+    def add_path():  # RRSReplayBuffer.add's statistics work, its check of the argument included
+        stats.push(rrs_buf._rrs_rewards(reward))
 
-    print(f"statistics update per add at {args.size} rewards, median of {args.rounds} rounds "
-          "(ratio of minima in brackets)")
+    print(f"statistics update per add at {args.size} rewards, median of {args.rounds} blocks "
+          "(1 recomputation, 500 pushes; ratio of minima in brackets)")
     print(f"  {'':44s} {'paper us':>8s} {'RRS us':>8s}   speed-up")
     for name, fn in [("ReplayStats.push(one reward)", lambda: stats.push(one)),
-                     ("the same with add's np.asarray + reshape", add_path)]:
-        paper, ours = alternate(recompute, fn, 20, args.rounds)
+                     ("the same as add does it (argument checked)", add_path)]:
+        paper, ours = alternate(recompute, fn, args.rounds, 1, 500)
         print(f"  {name:44s} {paper[0] * 1e6:8.1f} {ours[0] * 1e6:8.3f}   "
               f"{paper[0] / ours[0]:6,.0f}x ({paper[1] / ours[1]:,.0f}x)  goal >= 1000x")
 

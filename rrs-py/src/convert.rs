@@ -213,3 +213,27 @@ where
 {
     if len >= DETACH_MIN { py.detach(f) } else { f() }
 }
+
+/// In-place batches of at most this many rewards are shaped right in the array's memory, with
+/// the GIL held: a minibatch's shaping (256 rewards: about 8 us with the exact activation)
+/// costs little more than copying it out, releasing the GIL and copying it back would add.
+pub const IN_PLACE_MAX: usize = 4096;
+
+/// `f` on the array's own memory when `out` is `rewards` itself, a contiguous, writeable 1-D
+/// array of the shaper's reward type `T` with 1 to [`IN_PLACE_MAX`] elements; `None` (and
+/// nothing done) otherwise, for the general path to handle, errors included.
+pub fn in_place<T: numpy::Element, R>(
+    rewards: &Bound<'_, PyAny>,
+    out: Option<&Bound<'_, PyAny>>,
+    f: impl FnOnce(&mut [T]) -> R,
+) -> Option<R> {
+    if !out.is_some_and(|o| o.is(rewards)) {
+        return None;
+    }
+    let array = rewards.cast::<PyArray1<T>>().ok()?;
+    if array.len() == 0 || array.len() > IN_PLACE_MAX {
+        return None;
+    }
+    let mut borrowed = array.try_readwrite().ok()?;
+    Some(f(borrowed.as_slice_mut().ok()?))
+}

@@ -9,10 +9,10 @@
 
 use std::path::PathBuf;
 
+use pyo3::PyTypeInfo;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
-use pyo3::PyTypeInfo;
 use rrs_std::checkpoint::{self, CheckpointError};
 use serde::Serialize;
 use serde::de::DeserializeOwned;

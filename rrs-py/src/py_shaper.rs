@@ -5,11 +5,11 @@ use std::path::PathBuf;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
-use rrs_core::{Real, Statistics};
 use rrs_core::fixed::types::{I16F16, I32F32};
+use rrs_core::{Real, Statistics};
 use serde::{Deserialize, Serialize};
 
-use crate::convert::{DType, read, to_reward, write, write_out};
+use crate::convert::{DType, in_place, read, to_reward, write, write_out};
 use crate::options::{Options, summary_dict};
 use crate::persist::Persistent;
 use crate::spec::AlphaSpec;
@@ -133,6 +133,17 @@ impl Shaper {
         rewards: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        // SB3's minibatch, shaped in place: no copy (rrs-core checks the batch before it
+        // writes, so an error leaves it untouched).
+        let done = match &self.inner {
+            AnyStream::F32(s) => in_place(rewards, out, |v: &mut [f32]| s.shape(v)),
+            AnyStream::F64(s) => in_place(rewards, out, |v: &mut [f64]| s.shape(v)),
+            _ => None,
+        };
+        if let Some(result) = done {
+            result.map_err(crate::convert::value_error)?;
+            return Ok(rewards.clone());
+        }
         let input = read(rewards)?;
         each!(&self.inner, s => {
             let shaped = crate::convert::run(py, input.len(), || -> Result<_, String> {

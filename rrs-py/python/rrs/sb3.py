@@ -95,11 +95,21 @@ class RRSReplayBuffer(ReplayBuffer):
         done: np.ndarray,
         infos: List[Dict[str, Any]],
     ) -> None:
-        # The rewards as SB3 stores them (float32, one per environment): statistics first, so
-        # that a refused reward leaves both untouched.
-        rewards = np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
-        self.rrs_stats.push(rewards)
+        # Statistics first, so that a refused reward leaves both untouched.
+        self.rrs_stats.push(self._rrs_rewards(reward))
         super().add(obs, next_obs, action, reward, done, infos)
+
+    def _rrs_rewards(self, reward: Any) -> np.ndarray:
+        """The rewards of one ``add`` for the statistics: one per environment, as SB3 stores
+        them. A VecEnv's ``(n_envs,)`` float32 or float64 array goes in as it is (rrs rounds
+        float64 to float32 as NumPy's assignment does), anything else is converted first."""
+        if (
+            type(reward) is np.ndarray
+            and reward.shape == (self.n_envs,)
+            and reward.dtype.char in "fd"
+        ):
+            return reward
+        return np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
 
     def _normalize_reward(  # type: ignore[override]
         self, reward: np.ndarray, env: Optional[VecNormalize] = None

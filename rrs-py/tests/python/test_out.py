@@ -70,3 +70,46 @@ def test_read_only_out_is_refused():
     with pytest.raises(ValueError, match="not writeable"):
         stats.shape(np.ones(2, np.float32), out=out)
     assert not out.any()
+
+
+@pytest.mark.parametrize("n", [1, 256, 4096, 5000])
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+def test_in_place_equals_a_new_array_at_every_length(n, dtype):
+    """Up to 4,096 rewards of the statistics' own type are shaped in the array's memory, longer
+    ones (and other types) through a copy: the same values either way, and the reference's."""
+    rng = np.random.default_rng(n)
+    rewards = rng.normal(1.0, 2.0, 10_000)
+    stats = rrs.ReplayStats(10_000, dtype, alpha=0.5)
+    stats.push(rewards)
+    batch = rng.choice(rewards, n).astype(dtype)
+    fresh = stats.shape(batch)
+    stats.shape(batch, out=batch)
+    np.testing.assert_array_equal(batch, fresh)
+    contents = stats.values().astype(np.float64)
+    raw = rng.choice(rewards, n).astype(dtype)
+    want = ref.shape(raw.astype(np.float64), ref.stats(contents), 0.5)
+    got = raw.copy()
+    stats.shape(got, out=got)
+    tol = dict(rtol=1e-6, atol=1e-6) if dtype == "float32" else dict(rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(got, want, **tol)
+
+
+def test_in_place_refusals_leave_the_array_untouched():
+    stats = rrs.ReplayStats(10, "float32", alpha=1.0)
+    stats.push(np.array([1.0, 2.0], np.float32))
+    x = np.array([1.0, np.nan, 3.0], np.float32)
+    with pytest.raises(ValueError, match="NaN or infinite"):
+        stats.shape(x, out=x)
+    np.testing.assert_array_equal(x, np.array([1.0, np.nan, 3.0], np.float32))
+    y = np.array([1.0, 2.0], np.float32)
+    y.flags.writeable = False
+    with pytest.raises(ValueError, match="not writeable"):
+        stats.shape(y, out=y)
+    np.testing.assert_array_equal(y, [1.0, 2.0])
+    # Fixed point: in place through a copy, the same values as a new array.
+    q = rrs.ReplayStats(10, "i16f16", alpha=1.0)
+    q.push(np.array([1.0, 2.0, 4.0]))
+    z = np.array([0.5, 3.0])
+    fresh = q.shape(z)
+    q.shape(z, out=z)
+    np.testing.assert_array_equal(z, fresh)

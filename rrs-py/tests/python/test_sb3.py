@@ -149,3 +149,23 @@ def test_reward_normalizing_vecnormalize_is_refused():
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), norm_reward=True)
     with pytest.raises(ValueError, match="norm_reward=False"):
         buf.sample(4, env=venv)
+
+
+def test_every_reward_form_is_stored_as_sb3_stores_it():
+    """float32 and float64 arrays go to the statistics as they are, other forms converted
+    first: either way the statistics hold exactly the float32 values SB3's array holds."""
+    space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    buf = RRSReplayBuffer(20, space, space, "cpu", n_envs=2, alpha=1.0)
+    o = np.zeros((2, 1), np.float32)
+    forms = [
+        np.array([0.1, -1e-9]),  # float64: rounded to float32
+        np.array([0.1, 2.5], np.float32),
+        [0.3, 0.7],  # a list
+        np.array([3, -4]),  # integers
+        np.array([1e-45, 16777217.0]),  # float64 below float32's subnormals, above 2^24
+    ]
+    for reward in forms:
+        buf.add(o, o, o[:, :1], reward, np.array([False, False]), [{}, {}])
+    stored = buf.rewards[: buf.pos].ravel()
+    np.testing.assert_array_equal(buf.rrs_stats.values(), stored)
+    assert buf.rrs_stats.values().dtype == np.float32 and len(stored) == 10
