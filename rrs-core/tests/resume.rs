@@ -8,7 +8,9 @@ use rrs_core::{Activation, Config, ConfigError, Error, Real, Shaper, Statistics,
 
 /// A reward stream with an offset, spread and a few jumps.
 fn stream(n: usize) -> Vec<f64> {
-    (0..n).map(|i| 3.0 + ((i * 37) % 101) as f64 * 0.11 - if i % 17 == 0 { 9.0 } else { 0.0 }).collect()
+    (0..n)
+        .map(|i| 3.0 + ((i * 37) % 101) as f64 * 0.11 - if i % 17 == 0 { 9.0 } else { 0.0 })
+        .collect()
 }
 
 fn configs<T: Real>() -> Vec<Config<T>> {

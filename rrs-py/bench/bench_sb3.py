@@ -1,13 +1,15 @@
 """Benchmarks of rrs.sb3.RRSReplayBuffer, side by side, one run (not a test: timings only).
 
 1. ``sample(256)`` of RRSReplayBuffer against SB3's ReplayBuffer, both holding the same 10^6
-   Hopper-v5 shaped transitions (goal: at most 5% slower), drawing the same indices (NumPy's
-   global generator is reseeded before each side's calls). Two pairings:
+   Hopper-v5 shaped transitions (goal: at most 5% slower), drawing indices from the same
+   seeded generator (other seeds for the two sides: over the same memory, rows the other side
+   has just read would be in the cache). Two pairings:
    * separate buffers, each with its own 10^6-transition arrays (112 MB), as a user has them;
      their memory placement alone (pages, cache sets) can make one a few percent faster than
      the other whatever the class;
    * the same memory: an RRSReplayBuffer whose arrays are the SB3 buffer's, so that only the
-     code path differs (what RRS adds: its reward hook).
+     code path differs (what RRS adds: its reward hook); also with the hook removed, and with
+     the rational activation instead of the exact one (the default in floats).
    Also what the hook's work costs alone (``ReplayStats.shape`` of 256 rewards, in place).
 2. The statistics' update per ``add`` at 10^6 rewards: rrs-std's exact statistics under eviction
    (``ReplayStats.push`` of one reward, and as ``RRSReplayBuffer.add`` does it, with its check
@@ -52,13 +54,14 @@ def filled(cls, size, seed, **kwargs):
     return buf
 
 
-def sharing(src, size):
-    """An RRSReplayBuffer over `src`'s arrays (same memory), with the statistics of its rewards."""
+def sharing(src, size, **options):
+    """An RRSReplayBuffer over `src`'s arrays (same memory), with the statistics of its rewards
+    (RRSReplayBuffer's default options, or these)."""
     buf = RRSReplayBuffer(1, src.observation_space, src.action_space, device="cpu")
     buf.buffer_size, buf.pos, buf.full = src.buffer_size, 0, True
     for name in ARRAYS:
         setattr(buf, name, getattr(src, name))
-    buf.rrs_stats = ReplayStats(size, "float32")  # RRSReplayBuffer's default options
+    buf.rrs_stats = ReplayStats(size, "float32", **options)
     buf.rrs_stats.push(src.rewards.ravel())
     return buf
 
@@ -77,8 +80,56 @@ def unhooked(buf):
     return plain
 
 
+def hook_inside(exact, rational, raw, rounds):
+    """The reward hook's own time inside sample(256) (perf_counter around it) and alone, on
+    a fresh (256, 1) copy of sampled rewards: exact and rational activation, and a hook that
+    does the Python part only (no call into rrs)."""
+    def python_only(self, reward, env=None):
+        if env is not None and getattr(env, "norm_reward", False):
+            raise ValueError
+        if not reward.flags.c_contiguous:
+            raise ValueError
+        reward.reshape(-1)
+        return reward
+
+    times = []
+
+    def timed(fn):
+        def hook(self, reward, env=None):
+            start = time.perf_counter()
+            out = fn(self, reward, env)
+            times.append(time.perf_counter() - start)
+            return out
+        return hook
+
+    column = raw.reshape(-1, 1)
+    cases = [("exact (the default)", exact, RRSReplayBuffer._normalize_reward),
+             ("rational", rational, RRSReplayBuffer._normalize_reward),
+             ("the hook's Python only", exact, python_only)]
+    inside, alone = {name: [] for name, _, _ in cases}, {name: [] for name, _, _ in cases}
+    try:
+        for r in range(rounds):
+            for name, buf, fn in cases:
+                RRSReplayBuffer._normalize_reward = timed(fn)
+                np.random.seed(r)
+                times.clear()
+                for _ in range(20):
+                    buf.sample(256)
+                inside[name].append(statistics.median(times))
+                times.clear()
+                for _ in range(20):
+                    buf._normalize_reward(column.copy())
+                alone[name].append(statistics.median(times))
+    finally:
+        RRSReplayBuffer._normalize_reward = cases[0][2]
+    print("  the hook's own time (median):")
+    for name, _, _ in cases:
+        print(f"    {name:40s} inside sample {statistics.median(inside[name]) * 1e6:5.1f} us, "
+              f"alone {statistics.median(alone[name]) * 1e6:5.1f} us")
+
+
 def per_call(fn, calls, seed):
-    np.random.seed(seed)  # both sides of a round draw the same indices
+    np.random.seed(seed)
     start = time.perf_counter()
     for _ in range(calls):
         fn()
@@ -90,8 +141,10 @@ def alternate(a, b, rounds, calls_a, calls_b=None):
     (a few milliseconds each, so that a load that comes and goes slows both alike)."""
     ta, tb = [], []
     for r in range(rounds):
-        ta.append(per_call(a, calls_a, r))
-        tb.append(per_call(b, calls_b or calls_a, r))
+        # Other indices for each side: a side drawing the rows that the other has just read
+        # would find them in the cache (over the same memory: 5,000 rows, 2 MB, per block).
+        ta.append(per_call(a, calls_a, 2 * r))
+        tb.append(per_call(b, calls_b or calls_a, 2 * r + 1))
     return (statistics.median(ta), min(ta)), (statistics.median(tb), min(tb))
 
 
@@ -117,10 +170,15 @@ def main():
     sample = lambda buf: lambda: buf.sample(256)  # noqa: E731
     base, ours = alternate(sample(sb3_buf), sample(rrs_buf), args.rounds, 20)
     row("separate buffers (own arrays each)", base, ours, "goal <= 1.05")
+    base, ours = alternate(sample(sb3_buf), sample(unhooked(rrs_buf)), args.rounds, 20)
+    row("  the same without the RRS hook (SB3's)", base, ours, "(memory placement, noise)")
     base, ours = alternate(sample(sb3_buf), sample(shared), args.rounds, 20)
     row("same memory (RRS buffer over SB3's arrays)", base, ours, "goal <= 1.05")
     base, ours = alternate(sample(sb3_buf), sample(unhooked(shared)), args.rounds, 20)
     row("  the same without the RRS hook (SB3's)", base, ours, "(the rest: glue, noise)")
+    rational = sharing(sb3_buf, args.size, activation="rational")
+    base, ours = alternate(sample(sb3_buf), sample(rational), args.rounds, 20)
+    row("  the same, activation='rational'", base, ours, "goal <= 1.05")
     raw = sb3_buf.rewards[np.random.default_rng(1).integers(0, args.size, 256), 0]
     batch = np.empty_like(raw)
     stats = rrs_buf.rrs_stats
@@ -132,6 +190,7 @@ def main():
     hook, _ = alternate(in_place, lambda: None, args.rounds, 200)
     print(f"  the hook's shaping alone, outside sample (256 in place): {hook[0] * 1e6:.1f} us "
           f"= {hook[0] / base[0]:.1%} of SB3's sample")
+    hook_inside(shared, rational, raw, args.rounds)
 
     rewards = rrs_buf.rewards[: args.size]
     one = np.array([0.5], dtype=np.float32)
