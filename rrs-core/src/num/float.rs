@@ -12,7 +12,7 @@ use crate::stats::moments::Welford;
 use crate::stats::sum::CompensatedSum;
 
 macro_rules! impl_float {
-    ($t:ident, $ubits:ty, $bias:expr, $mantissa:expr, $conv:ident) => {
+    ($t:ident, $ubits:ty, $bias:expr, $mantissa:expr, $conv:ident, $ln_1p:path) => {
         /// Compile-time conversion of a coefficient.
         const fn $conv(x: f64) -> $t {
             x as $t
@@ -123,7 +123,7 @@ macro_rules! impl_float {
             fn g_exact(self) -> Self {
                 use num_traits::Float;
                 let e = Float::exp(-FloatCore::abs(self));
-                let softplus = FloatCore::max(self, 0.0) + Float::ln_1p(e);
+                let softplus = FloatCore::max(self, 0.0) + $ln_1p(e);
                 // For u < 0, 1 / (1 + 1 / e) rather than e / (1 + e): each operation is monotone
                 // in e, so the product does not step back where the quotient's roundings would
                 // (3 ulp at adjacent inputs near u = -1 in f32); 1 / 0 = inf gives 0.
@@ -157,8 +157,22 @@ macro_rules! impl_float {
     };
 }
 
-impl_float!(f32, u32, 127, 23, f32_const);
-impl_float!(f64, u64, 1023, 52, f64_const);
+/// `ln(1 + e)` for `e = e^-|u|` in `[0, 1]`, in `f32` by way of `f64`'s `ln(1 + e)`: `1 + e` is
+/// exact in `f64` for `e >= 2^-29`, and `ln` is faster than `log1p` in `f32` (glibc's `log1pf`
+/// was 43% of a windowed exact step; `f64::ln` is about a third quicker). Below `2^-20`,
+/// `e (1 - e / 2)` (relative error under `e^2 / 3 < 2^-41`).
+#[inline]
+fn ln_1p_f32(e: f32) -> f32 {
+    use num_traits::Float;
+    if e < 1.0 / (1u32 << 20) as f32 {
+        e * (1.0 - 0.5 * e)
+    } else {
+        Float::ln(1.0 + f64::from(e)) as f32
+    }
+}
+
+impl_float!(f32, u32, 127, 23, f32_const, ln_1p_f32);
+impl_float!(f64, u64, 1023, 52, f64_const, num_traits::Float::ln_1p);
 
 #[cfg(test)]
 mod tests {

@@ -105,6 +105,8 @@ impl<T: Real, const N: usize> WindowStats<T, N> {
     }
 
     /// The end of a lap: the suffix extremes of the whole ring, and an empty current lap.
+    #[inline(never)]
+    #[cold]
     fn end_lap(&mut self) {
         let (mut max, mut min) = (T::MIN, T::MAX);
         for ((&x, smax), smin) in
@@ -137,6 +139,7 @@ impl<T: Real, const N: usize> Default for WindowStats<T, N> {
 }
 
 impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
+    #[inline]
     fn push(&mut self, x: T) -> Result<(), Error> {
         if !x.is_finite() {
             return Err(Error::NonFinite);
