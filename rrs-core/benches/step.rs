@@ -29,6 +29,28 @@ fn rewards() -> Vec<f64> {
         })
         .collect()
 }
+/// The fastest of `reps` passes of `pass` over a fresh clone of `warm` (ns per reward).
+fn fastest<S: Clone, T: Real>(
+    warm: &S,
+    rs: &[T],
+    reps: usize,
+    pass: impl Fn(&mut S, T) -> T,
+) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let mut s = warm.clone();
+        let t = Instant::now();
+        let mut acc = T::ZERO;
+        for &r in rs {
+            acc = acc.sat_add(pass(&mut s, black_box(r)));
+        }
+        black_box(acc);
+        best = best.min(t.elapsed().as_secs_f64() * 1e9 / rs.len() as f64);
+    }
+    best
+}
+
+/// One stream step (observe, then shape) of a warmed-up shaper.
 fn one<T: Real, S: Statistics<T> + Default + Clone>(
     name: &str,
     activation: Activation,
@@ -44,19 +66,11 @@ fn one<T: Real, S: Statistics<T> + Default + Clone>(
     for &r in &rs {
         warm.observe(r).unwrap();
     }
-    let mut best = f64::INFINITY;
-    for _ in 0..reps {
-        let mut s = warm.clone();
-        let t = Instant::now();
-        let mut acc = T::ZERO;
-        for &r in &rs {
-            acc = acc.sat_add(s.step(black_box(r)).unwrap());
-        }
-        black_box(acc);
-        best = best.min(t.elapsed().as_secs_f64() * 1e9 / STREAM as f64);
-    }
+    let best = fastest(&warm, &rs, reps, |s, r| s.step(r).unwrap());
     println!("{name:32} {best:6.1}");
 }
+
+/// The statistics alone: push, then read the summary (its std and max enter the result).
 fn stats<T: Real, S: Statistics<T> + Default + Clone>(name: &str, reps: usize) {
     if skipped(name) {
         return;
@@ -66,19 +80,11 @@ fn stats<T: Real, S: Statistics<T> + Default + Clone>(name: &str, reps: usize) {
     for &r in &rs {
         warm.push(r).unwrap();
     }
-    let mut best = f64::INFINITY;
-    for _ in 0..reps {
-        let mut s = warm.clone();
-        let t = Instant::now();
-        let mut acc = T::ZERO;
-        for &r in &rs {
-            s.push(black_box(r)).unwrap();
-            let m = s.summary().unwrap();
-            acc = acc.sat_add(m.std).sat_add(m.max);
-        }
-        black_box(acc);
-        best = best.min(t.elapsed().as_secs_f64() * 1e9 / STREAM as f64);
-    }
+    let best = fastest(&warm, &rs, reps, |s, r| {
+        s.push(r).unwrap();
+        let m = s.summary().unwrap();
+        m.std.sat_add(m.max)
+    });
     println!("{name:32} {best:6.1}");
 }
 fn main() {
