@@ -548,3 +548,48 @@ fn a_report_of_mixed_builds_is_refused_unless_allowed() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Issue 19: a run whose attempts ran on two CPU types (requeued onto another node) makes the
+/// report warn, although every summary names the same CPU (the one that finished it).
+#[test]
+fn a_run_that_moved_between_cpu_types_is_a_mixed_run() {
+    let d = tmp("moved");
+    let sweep = d.join("sweep");
+    let m = write_sweep(&sweep);
+    let moved = run_of(&m, "hopper", "none", "0").id.clone();
+    for r in &m.runs {
+        let dir = sweep.join("runs").join(&r.id);
+        let path = dir.join("summary.toml");
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        text.push_str("cpu = \"CPU with AVX2\"\n");
+        std::fs::write(&path, text).unwrap();
+        let first = if r.id == moved { "CPU with AVX-512" } else { "CPU with AVX2" };
+        std::fs::write(
+            dir.join("attempts.tsv"),
+            format!(
+                "unix_time\thost\tcpu\tslurm_task\tslurm_restarts\n1\tn1\t{first}\t5_0\t0\n\
+                 2\tn2\tCPU with AVX2\t5_0\t1\n"
+            ),
+        )
+        .unwrap();
+    }
+    let out = d.join("report");
+    let o = report(&sweep, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let cpus = "CPU with AVX-512 + CPU with AVX2: 1 runs; CPU with AVX2: 17 runs";
+    assert!(err.contains("several CPU types") && err.contains(cpus), "{err}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("**Mixed CPU types**") && md.contains(cpus), "{md}");
+    // Without the moved run's first attempt, nothing is mixed.
+    let dir = sweep.join("runs").join(&moved);
+    std::fs::write(
+        dir.join("attempts.tsv"),
+        "unix_time\thost\tcpu\tslurm_task\tslurm_restarts\n2\tn2\tCPU with AVX2\t5_0\t1\n",
+    )
+    .unwrap();
+    let o = report(&sweep, &out);
+    assert!(o.status.success());
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("several CPU types"));
+    let _ = std::fs::remove_dir_all(&d);
+}

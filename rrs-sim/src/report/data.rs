@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 
 use crate::sweep::exec::RunRecord;
-use crate::sweep::layout::{MANIFEST, Manifest, RunState, run_dir, train_files as tf};
+use crate::sweep::layout::{MANIFEST, Manifest, RunState, attempts, run_dir, train_files as tf};
 use crate::sweep::plan::{Flag, Run};
 
 /// One row of a run's metrics CSV. Missing or empty cells are NaN.
@@ -77,8 +77,9 @@ pub struct RunData {
     /// The build that made the run: its summary's binary hash(es) and git commit, or `None`
     /// for a run made before builds were recorded (or not finished).
     pub build: Option<String>,
-    /// The CPU model that finished the run (its summary's `cpu`), when recorded.
-    pub cpu: Option<String>,
+    /// The CPU models that the run ran on, each once: those of its attempts (`attempts.tsv`)
+    /// and the one that finished it (its summary's `cpu`); empty when none is recorded.
+    pub cpus: Vec<String>,
 }
 
 impl RunData {
@@ -202,8 +203,17 @@ pub fn read_run(dir: &Path, run: &Run) -> Result<RunData> {
         rows,
         learn_steps_per_s,
         build,
-        cpu: summary.as_ref().and_then(|t| t.get("cpu")?.as_str().map(str::to_string)),
+        cpus: cpus_of(dir, summary.as_ref()),
     })
+}
+
+/// The CPU models of a run's attempts and of its summary, each once, sorted.
+fn cpus_of(dir: &Path, summary: Option<&toml::Table>) -> Vec<String> {
+    let mut cpus: Vec<String> = attempts(dir).into_iter().map(|a| a.cpu).collect();
+    cpus.extend(summary.and_then(|t| t.get("cpu")?.as_str().map(str::to_string)));
+    cpus.sort();
+    cpus.dedup();
+    cpus
 }
 
 /// A summary's build as one string: `commit (binary hash)`, every binary when resumed attempts

@@ -9,7 +9,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
-use super::layout::{FAILED, RUN_LOG, RUN_RECORD, RunState, train_files, write_atomic};
+use super::layout::{
+    ATTEMPTS, ATTEMPTS_HEADER, FAILED, RUN_LOG, RUN_RECORD, RunState, train_files, write_atomic,
+};
 use super::plan::Run;
 use crate::train::lock::{self, RunLock};
 
@@ -121,10 +123,45 @@ pub fn command(record: &RunRecord, run_dir: &Path) -> Result<Attempt> {
         .map(|w| format!("{w:?}"))
         .collect();
     writeln!(log, "== rrs-sim sweep: attempt at unix time {now}: {}", words.join(" "))?;
+    record_attempt(run_dir, now)?;
     cmd.stdin(Stdio::null()).stdout(log.try_clone()?).stderr(log);
     // A stale marker of an earlier attempt would make this one look failed.
     let _ = std::fs::remove_file(run_dir.join(FAILED));
     Ok(Attempt { cmd, start, lock })
+}
+
+/// Appends this attempt's line to the run's `attempts.tsv` (its header first in a new file), in
+/// one write: where it runs, for a run that Slurm requeues onto other nodes.
+///
+/// # Errors
+/// When the file cannot be written.
+fn record_attempt(run_dir: &Path, now: u64) -> Result<()> {
+    let env = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
+    let slurm_task = match (env("SLURM_ARRAY_JOB_ID"), env("SLURM_ARRAY_TASK_ID")) {
+        (Some(job), Some(i)) => format!("{job}_{i}"),
+        _ => env("SLURM_JOB_ID").unwrap_or_else(|| "-".into()),
+    };
+    let attempt = super::layout::Attempt {
+        unix_time: now,
+        host: lock::host_name(),
+        cpu: crate::train::provenance::cpu_model().replace('\t', " "),
+        slurm_task,
+        slurm_restarts: env("SLURM_RESTART_COUNT").unwrap_or_else(|| "-".into()),
+    };
+    let path = run_dir.join(ATTEMPTS);
+    let mut text = String::new();
+    if !path.exists() {
+        text.push_str(ATTEMPTS_HEADER);
+        text.push('\n');
+    }
+    text.push_str(&attempt.line());
+    text.push('\n');
+    let mut f = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .with_context(|| format!("cannot open {}", path.display()))?;
+    f.write_all(text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// How an attempt ended.

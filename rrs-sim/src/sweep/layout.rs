@@ -8,6 +8,7 @@
 //!     sweep-run.toml        the run's id and flags (the manifest's, repeated for the run alone)
 //!     train.log             the training command's stdout and stderr, appended per attempt
 //!     sweep-failed          present after a failed attempt: its exit status
+//!     attempts.tsv          one line per attempt: when, host, CPU model, Slurm task, requeues
 //!     run.lock              present while a process writes the run (`crate::train::lock`)
 //!     (train's files)       metrics CSV, config, summary, checkpoints
 //! OUT/slurm/NAME.sbatch     the job-array script (Slurm executor)
@@ -101,6 +102,56 @@ pub const RUN_RECORD: &str = "sweep-run.toml";
 pub const RUN_LOG: &str = "train.log";
 /// The marker of a failed attempt, inside a run's folder.
 pub const FAILED: &str = "sweep-failed";
+/// Where each attempt at a run ran, inside its folder ([`Attempt`]).
+pub const ATTEMPTS: &str = "attempts.tsv";
+/// The header of [`ATTEMPTS`].
+pub const ATTEMPTS_HEADER: &str = "unix_time\thost\tcpu\tslurm_task\tslurm_restarts";
+
+/// Where one attempt at a run ran: a line of its `attempts.tsv`. A run requeued onto another
+/// node has one line per node, so a run that mixed CPU types shows (gemm's kernels, and so the
+/// run's numbers, depend on the CPU type).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Attempt {
+    /// Unix time of the start.
+    pub unix_time: u64,
+    /// The host.
+    pub host: String,
+    /// Its CPU model.
+    pub cpu: String,
+    /// The Slurm array task (`JOB_INDEX`), `-` outside Slurm.
+    pub slurm_task: String,
+    /// Slurm's `SLURM_RESTART_COUNT`, `-` outside Slurm.
+    pub slurm_restarts: String,
+}
+
+impl Attempt {
+    /// Its line, without the newline.
+    pub fn line(&self) -> String {
+        format!(
+            "{}\t{}\t{}\t{}\t{}",
+            self.unix_time, self.host, self.cpu, self.slurm_task, self.slurm_restarts
+        )
+    }
+}
+
+/// The attempts recorded in the run folder `dir` (none for a folder made before they were).
+pub fn attempts(dir: &Path) -> Vec<Attempt> {
+    let text = std::fs::read_to_string(dir.join(ATTEMPTS)).unwrap_or_default();
+    text.lines()
+        .filter(|l| *l != ATTEMPTS_HEADER)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            let [t, host, cpu, task, restarts] = f[..] else { return None };
+            Some(Attempt {
+                unix_time: t.parse().ok()?,
+                host: host.to_string(),
+                cpu: cpu.to_string(),
+                slurm_task: task.to_string(),
+                slurm_restarts: restarts.to_string(),
+            })
+        })
+        .collect()
+}
 
 /// What a sweep folder holds about its runs.
 #[derive(Debug, Clone, Deserialize, Serialize)]

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use super::layout::{Manifest, RUN_LOG, RunState, last_step, run_dir};
+use super::layout::{self, Manifest, RUN_LOG, RunState, last_step, run_dir};
 use super::queue::{self, QueueView, Source, Task};
 use crate::train::lock::{self, LockState};
 
@@ -23,6 +23,10 @@ pub struct RunStatus {
     pub step: Option<u64>,
     /// Attempts at it so far (the blocks of its log).
     pub attempts: usize,
+    /// The hosts its attempts ran on, each once, in order (from `attempts.tsv`).
+    pub hosts: Vec<String>,
+    /// Their CPU models, each once, in order: more than one, and the run mixed CPU types.
+    pub cpus: Vec<String>,
     /// Slurm's state of its latest task, when Slurm knows it.
     pub slurm: Option<String>,
     /// What went wrong, when something did.
@@ -91,7 +95,16 @@ fn of_run(dir: &Path, id: &str, task: Option<&Task>, queue: Option<&QueueView>) 
     if why.is_none() && word != "finished" {
         why = task_log_error;
     }
-    RunStatus { id: id.to_string(), word, step: last_step(&rd), attempts, slurm, why }
+    let (mut hosts, mut cpus) = (Vec::new(), Vec::new());
+    for a in layout::attempts(&rd) {
+        if !hosts.contains(&a.host) {
+            hosts.push(a.host);
+        }
+        if !cpus.contains(&a.cpu) {
+            cpus.push(a.cpu);
+        }
+    }
+    RunStatus { id: id.to_string(), word, step: last_step(&rd), attempts, hosts, cpus, slurm, why }
 }
 
 /// Every run of the sweep folder `dir`, in plan order, and Slurm's view (or why there is none).
@@ -136,8 +149,14 @@ pub fn status_text(dir: &Path) -> Result<String> {
     for r in &runs {
         *counts.entry(r.word).or_insert(0) += 1;
         let step = r.step.map_or(String::new(), |n| format!(" at step {n}"));
-        let attempts =
+        let mut attempts =
             if r.attempts > 0 { format!(", {} attempt(s)", r.attempts) } else { String::new() };
+        if !r.hosts.is_empty() {
+            let _ = write!(attempts, " on {}", r.hosts.join(", "));
+        }
+        if r.cpus.len() > 1 {
+            let _ = write!(attempts, " (mixed CPU types: {})", r.cpus.join("; "));
+        }
         let slurm = r.slurm.as_ref().map_or(String::new(), |q| format!(" [slurm: {q}]"));
         let why = r.why.as_ref().map_or(String::new(), |w| format!(": {w}"));
         let _ = writeln!(s, "{:<9} {}{step}{attempts}{slurm}{why}", r.word, r.id);
