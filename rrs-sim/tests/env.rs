@@ -20,6 +20,7 @@ fn sizes_and_bounds_are_gymnasiums() {
         assert_eq!(env.observation_dim(), obs, "{task}");
         assert_eq!(env.reset(Some(0)).unwrap().len(), obs, "{task}");
         assert_eq!(env.action_dim(), act, "{task}");
+        assert_eq!(task.spaces(), (obs, act), "{task}");
         assert_eq!((env.nq(), env.nv()), (nq, nv), "{task}");
         assert_eq!(env.reward_terms().len(), terms, "{task}");
         assert!(env.action_bounds().iter().all(|&b| b == (-bound, bound)), "{task}");

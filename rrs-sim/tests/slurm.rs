@@ -211,8 +211,9 @@ fn a_tiny_plan_runs_through_a_real_slurm() {
         "name = \"slurm-test\"\nexecutor = \"slurm\"\n[grid]\ntask = [\"hopper\", \"halfcheetah\"]\n\
          shaping = [\"none\", \"rrs:auto\"]\nseed = [0]\n[fixed]\nsteps = 600\nstart_steps = 200\n\
          eval_every = 200\neval_episodes = 1\nhidden = \"16,16\"\nbatch_size = 16\nbuffer_size = 1000\n\
-         rrs_window = 100\nquiet = true\n[slurm]\ntime = \"00:05:00\"\ncpus-per-task = 1\nmem = \"500M\"\n\
-         partition = \"debug\"\nmax-parallel = 2\n",
+         rrs_window = 100\nquiet = true\n[slurm]\ntime = \"00:05:00\"\ncpus-per-task = 1\n\
+         partition = \"debug\"\nmax-parallel = 2\n[[slurm.override]]\nmatch = { task = \"halfcheetah\" }\n\
+         time = \"00:04:00\"\nmem = \"500M\"\n",
     )
     .unwrap();
     let out = work.join("out");
@@ -224,11 +225,25 @@ fn a_tiny_plan_runs_through_a_real_slurm() {
         .unwrap();
     assert!(o.status.success(), "{}\n{}", text(&o), cluster.logs());
     assert!(text(&o).contains("submitted job"), "{}", text(&o));
-    let script = std::fs::read_to_string(out.join("slurm/slurm-test.sbatch")).unwrap();
-    assert!(
-        script.contains("#SBATCH --array=0-3%2") && script.contains("#SBATCH --mem=500M"),
-        "{script}"
-    );
+    // Without accounting, the per-user submit limit is unknown: said, and the sweep goes on.
+    assert!(text(&o).contains("MaxSubmitJobs) is unknown"), "{}", text(&o));
+    // Two arrays: Hopper's runs with the memory estimated from their task and replay, and
+    // HalfCheetah's with their override's.
+    let hopper =
+        rrs_sim::sweep::resources::MemoryEstimate::new(rrs_sim::TaskName::Hopper, 600, 1000);
+    for (name, mem, time) in [
+        ("slurm-test-0", hopper.slurm_mem(), "00:05:00"),
+        ("slurm-test-1", "500M".to_string(), "00:04:00"),
+    ] {
+        let script = std::fs::read_to_string(out.join(format!("slurm/{name}.sbatch"))).unwrap();
+        for line in [
+            "#SBATCH --array=0-1%2".to_string(),
+            format!("#SBATCH --mem={mem}"),
+            format!("#SBATCH --time={time}"),
+        ] {
+            assert!(script.lines().any(|l| l == line), "{line} missing:\n{script}");
+        }
+    }
 
     // Follow it with --status until every run has finished.
     let t0 = Instant::now();
@@ -254,6 +269,9 @@ fn a_tiny_plan_runs_through_a_real_slurm() {
     // One array task per run, each with its log, and every run's files.
     let jobs = std::fs::read_to_string(out.join("slurm/jobs.tsv")).unwrap();
     assert_eq!(jobs.lines().count(), 4, "{jobs}");
+    let job_ids: std::collections::BTreeSet<&str> =
+        jobs.lines().map(|l| l.split('\t').next().unwrap()).collect();
+    assert_eq!(job_ids.len(), 2, "{jobs}");
     let logs = std::fs::read_dir(out.join("slurm/logs")).unwrap().count();
     assert_eq!(logs, 4);
     for e in std::fs::read_dir(out.join("runs")).unwrap() {
@@ -378,6 +396,15 @@ fn a_time_limit_stops_requeues_and_resumes_the_run_exactly() {
     assert!(from > 0 && from < 8000, "the second attempt did not resume a checkpoint:\n{log}");
     let slurm_log = std::fs::read_to_string(out.join(format!("slurm/logs/{task}.out"))).unwrap();
     assert!(slurm_log.contains("requeueing job"), "{slurm_log}");
+    // Each attempt recorded where it ran: this node, the same array task, requeued once.
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    let a = std::fs::read_to_string(run.join("attempts.tsv")).unwrap();
+    let rows: Vec<Vec<&str>> = a.lines().skip(1).map(|l| l.split('\t').collect()).collect();
+    assert_eq!(rows.len(), 2, "{a}");
+    for (row, restarts) in rows.iter().zip([["-", "0"], ["1", "1"]]) {
+        assert_eq!((row[1], row[3]), (host.trim(), task.as_str()), "{a}");
+        assert!(restarts.contains(&row[4]), "{a}");
+    }
     // The reference: the same flags, uninterrupted, outside Slurm.
     let manifest = rrs_sim::sweep::layout::Manifest::load(&out).unwrap();
     let reference = work.join("reference");

@@ -78,6 +78,23 @@ fn runs_every_run_then_skips_them() {
     }
     // Plain progress lines when stderr is no terminal.
     assert!(text(&o).contains("finished"), "{}", text(&o));
+    // Issue 19: each attempt records where it ran (this host, its CPU as /proc says).
+    let read = |p: &str| std::fs::read_to_string(p).unwrap();
+    let host = read("/proc/sys/kernel/hostname").trim().to_string();
+    let cpu = read("/proc/cpuinfo")
+        .lines()
+        .find_map(|l| {
+            l.strip_prefix("model name")?.split_once(':').map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into());
+    for r in &runs {
+        let a = std::fs::read_to_string(r.join("attempts.tsv")).unwrap();
+        let lines: Vec<&str> = a.lines().collect();
+        assert_eq!(lines[0], "unix_time\thost\tcpu\tslurm_task\tslurm_restarts", "{a}");
+        assert_eq!(lines.len(), 2, "{a}");
+        let f: Vec<&str> = lines[1].split('\t').collect();
+        assert_eq!(f[1..], [host.as_str(), cpu.as_str(), "-", "-"], "{a}");
+    }
 
     let st = sweep(&["--status", out.to_str().unwrap()]);
     assert!(st.status.success());
@@ -375,6 +392,38 @@ fn committed_study_plans_are_valid() {
             }
         }
     }
+}
+
+/// The committed sweep folders' manifests list the ids that the plans gave their runs when
+/// they were made (by earlier builds): the plans expand to those very ids and order still, so
+/// that the studies keep their folders. The first study's ids predate the ids that leave out
+/// the output-only flags: its runs are the same computations, in the same order, and keep
+/// their ids in their folder (`runs_in_folder`).
+#[test]
+fn committed_studies_keep_their_run_ids_and_order() {
+    let results = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../results");
+    for folder in ["study-2/m1", "first-study/sweep"] {
+        let dir = results.join(folder);
+        let manifest = rrs_sim::sweep::layout::Manifest::load(&dir).unwrap();
+        let plan = rrs_sim::sweep::plan::Plan::load(&dir.join("plan.toml")).unwrap();
+        let runs = plan.runs().unwrap();
+        let keys = |rs: &[rrs_sim::sweep::plan::Run]| -> Vec<String> {
+            rs.iter().map(rrs_sim::sweep::plan::Run::result_key).collect()
+        };
+        assert_eq!(keys(&runs), keys(&manifest.runs), "{folder}");
+        let ids = |rs: &[rrs_sim::sweep::plan::Run]| -> Vec<String> {
+            rs.iter().map(|r| r.id.clone()).collect()
+        };
+        if folder.starts_with("study-2") {
+            assert_eq!(ids(&runs), ids(&manifest.runs), "{folder}");
+        }
+        let kept = rrs_sim::sweep::runs_in_folder(&plan, Some(&manifest)).unwrap();
+        assert_eq!(ids(&kept), ids(&manifest.runs), "{folder}");
+    }
+    // The committed plan of study 2 is the folder's.
+    let a = std::fs::read_to_string(results.join("plans/study-2-m1.toml")).unwrap();
+    let b = std::fs::read_to_string(results.join("study-2/m1/plan.toml")).unwrap();
+    assert_eq!(a, b);
 }
 
 /// Issue 19: a second sweep into a folder whose runs are running used to start them again (two

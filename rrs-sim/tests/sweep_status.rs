@@ -13,6 +13,8 @@ fn tmp(name: &str) -> PathBuf {
         .join(format!("rrs-status-test-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(d.join("bin")).unwrap();
+    // A cluster without accounting, unless a test says otherwise.
+    fake(&d, "sacctmgr", NO_ACCOUNTING.replace("sacct:", "sacctmgr:").as_str());
     d
 }
 
@@ -40,6 +42,7 @@ fn sweep_with(d: &Path, args: &[&str], shared_tmp: bool) -> Output {
         .arg("sweep")
         .args(args)
         .env("PATH", path)
+        .env("USER", "tester")
         .env("RRS_SIM_SHARED_TMP", if shared_tmp { "1" } else { "0" })
         .stdin(Stdio::null())
         .output()
@@ -312,4 +315,168 @@ fn max_submit_dry_run_and_tmp() {
     assert!(text(&o).contains("share"), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&d);
     let _ = std::fs::remove_dir_all("/tmp/rrs-sweep-refused");
+}
+
+/// Issue 19: memory per run from its task and replay (one array per distinct time and memory),
+/// and `[[slurm.override]]` groups. Before, every run asked for the same 4G, which Humanoid at
+/// 10^6 transitions overflows (it peaks near 5.5 GiB, twice its 2.7 GiB replay).
+#[test]
+fn memory_from_the_task_and_overrides_make_one_array_per_resources() {
+    use rrs_sim::TaskName;
+    use rrs_sim::sweep::resources::MemoryEstimate;
+    let d = tmp("memory");
+    let stand_in = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/stand-in-train.sh");
+    let plan = d.join("plan.toml");
+    let body = format!(
+        "name = \"mem\"\nexecutor = \"slurm\"\ntrain = [\"bash\", {:?}]\n[grid]\n\
+         task = [\"hopper\", \"humanoid\"]\nseed = [0, 1]\n[fixed]\nsteps = 1000000\n\
+         [slurm]\ntime = \"01:00:00\"\n",
+        stand_in.display().to_string()
+    );
+    std::fs::write(&plan, &body).unwrap();
+    fake(&d, "scontrol", "printf 'MaxArraySize = 1001\\n'");
+    counting_sbatch(&d);
+    let out = d.join("out");
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let ids: Vec<String> = Manifest::load(&out).unwrap().runs.into_iter().map(|r| r.id).collect();
+    let script =
+        |n: usize| std::fs::read_to_string(d.join(format!("submitted-{n}.sbatch"))).unwrap();
+    let listed = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter_map(|l| l.strip_prefix("  '")?.strip_suffix('\'').map(String::from))
+            .collect()
+    };
+    let (hopper, humanoid) = (script(0), script(1));
+    assert_eq!(listed(&hopper), ids[..2]);
+    assert_eq!(listed(&humanoid), ids[2..]);
+    let mem_of = |s: &str| -> u64 {
+        let m = s.lines().find_map(|l| l.strip_prefix("#SBATCH --mem=")).unwrap();
+        m.strip_suffix('M').unwrap().parse().unwrap()
+    };
+    // Humanoid: 10^6 transitions of 2,857 bytes, twice at a checkpoint: above 5.3 GiB, so above
+    // the old 4G; Hopper's runs need far less.
+    assert!(mem_of(&humanoid) << 20 > 2 * 2_857_000_000, "{humanoid}");
+    assert!(mem_of(&hopper) < 1024, "{hopper}");
+    for (s, task) in [(&hopper, TaskName::Hopper), (&humanoid, TaskName::Humanoid)] {
+        let want = MemoryEstimate::new(task, 1_000_000, 1_000_000).slurm_mem();
+        assert!(s.contains(&format!("#SBATCH --mem={want}\n")), "{s}");
+        assert!(s.contains("#SBATCH --time=01:00:00\n"), "{s}");
+    }
+    assert!(text(&o).contains("Humanoid: 1000000 transitions of 2857 B"), "{}", text(&o));
+    assert!(text(&o).contains("MaxSubmitJobs) is unknown"), "{}", text(&o));
+
+    // An override for humanoid's seed 1, and the plan's mem for the others.
+    let over = d.join("over.toml");
+    let with = body.replace("[slurm]\n", "[slurm]\nmem = \"3G\"\n")
+        + "[[slurm.override]]\nmatch = { task = \"humanoid\", seed = 1 }\ntime = \"10:00:00\"\nmem = \"9G\"\n";
+    std::fs::write(&over, with).unwrap();
+    let out2 = d.join("out2");
+    let o = sweep(&d, &[over.to_str().unwrap(), "--out", out2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let (a, b) = (script(2), script(3));
+    assert_eq!(listed(&a), ids[..3]);
+    assert!(a.contains("#SBATCH --mem=3G\n") && a.contains("#SBATCH --time=01:00:00\n"), "{a}");
+    assert_eq!(listed(&b), ids[3..]);
+    assert!(b.contains("#SBATCH --mem=9G\n") && b.contains("#SBATCH --time=10:00:00\n"), "{b}");
+    assert!(!d.join("submitted-4.sbatch").exists());
+    // One line per task in jobs.tsv, job 102 for the first three, 103 for the last.
+    let jobs = std::fs::read_to_string(out2.join("slurm/jobs.tsv")).unwrap();
+    let expected: String = ids
+        .iter()
+        .enumerate()
+        .map(|(i, id)| if i < 3 { format!("102\t{i}\t{id}\n") } else { format!("103\t0\t{id}\n") })
+        .collect();
+    assert_eq!(jobs, expected);
+    // An override that matches nothing is refused before anything is submitted.
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, body + "[[slurm.override]]\nmatch = { task = \"ant\" }\nmem = \"9G\"\n")
+        .unwrap();
+    let o = sweep(&d, &[bad.to_str().unwrap(), "--out", d.join("out3").to_str().unwrap()]);
+    assert!(!o.status.success() && text(&o).contains("matches no run"), "{}", text(&o));
+    assert!(!d.join("submitted-4.sbatch").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Issue 19: the cluster's per-user submit limit (MaxSubmitJobs, less the user's jobs in the
+/// queue) caps a submission as `max-submit` does, and the smaller of the two wins.
+#[test]
+fn the_users_max_submit_jobs_caps_a_submission() {
+    let d = tmp("maxsubmit");
+    let (plan, ids) = prepared(&d);
+    let out = d.join("out");
+    std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
+    fake(&d, "scontrol", "printf 'MaxArraySize = 1001\\nMaxJobCount = 10000\\n'");
+    // Two associations, limits 5 and 3; only for user tester.
+    fake(
+        &d,
+        "sacctmgr",
+        "[[ \" $* \" == *' user=tester '* && \" $* \" == *' format=MaxSubmitJobs '* ]] || exit 1\n\
+         printf '5\\n\\n3\\n'",
+    );
+    // One of tester's jobs is queued already (the user's jobs, array tasks one a line).
+    fake(&d, "squeue", "[[ \" $* \" == *' -u tester '* ]] || exit 1\necho 41_0");
+    counting_sbatch(&d);
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let t = text(&o);
+    assert!(
+        t.contains(
+            "submitting 2 of 4 runs (MaxSubmitJobs 3 of user tester, 1 of them queued or running)"
+        ),
+        "{t}"
+    );
+    let jobs = std::fs::read_to_string(out.join("slurm/jobs.tsv")).unwrap();
+    let submitted: Vec<&str> = jobs.lines().map(|l| l.rsplit('\t').next().unwrap()).collect();
+    assert_eq!(submitted, ids[..2]);
+    // The plan's max-submit, when smaller, wins (and the runs submitted are not again).
+    std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
+    let capped = d.join("capped.toml");
+    let original = std::fs::read_to_string(&plan).unwrap();
+    std::fs::write(&capped, original.replace("[grid]", "[slurm]\nmax-submit = 1\n[grid]")).unwrap();
+    let o = sweep(&d, &[capped.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(text(&o).contains("submitting 1 of 4 runs (the plan's max-submit)"), "{}", text(&o));
+    // At the limit: nothing is submitted, and the output says why.
+    std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
+    fake(
+        &d,
+        "squeue",
+        "[[ \" $* \" == *' -u tester '* ]] || exit 1\nprintf '41_0\\n41_1\\n41_2\\n'",
+    );
+    let before = std::fs::read_to_string(d.join("n")).unwrap();
+    let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("submitting none of 4 runs (MaxSubmitJobs 3"), "{}", text(&o));
+    assert_eq!(std::fs::read_to_string(d.join("n")).unwrap(), before, "sbatch was called");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Issue 19: a run requeued onto nodes of different CPU types says so in `--status` (its
+/// results are bit-identical to no single-CPU run).
+#[test]
+fn status_shows_the_hosts_and_mixed_cpus_of_a_runs_attempts() {
+    let d = tmp("hosts");
+    let (_, ids) = prepared(&d);
+    let out = d.join("out");
+    fake(&d, "sacct", "printf '7_0|RUNNING|0:0\\n7_1|PENDING|0:0\\n'");
+    let r0 = out.join("runs").join(&ids[0]);
+    std::fs::write(
+        r0.join("attempts.tsv"),
+        "unix_time\thost\tcpu\tslurm_task\tslurm_restarts\n\
+         1\tnode1\tIntel Xeon Gold 6248\t7_0\t0\n2\tnode7\tAMD EPYC 7742\t7_0\t1\n\
+         3\tnode1\tIntel Xeon Gold 6248\t7_0\t2\n",
+    )
+    .unwrap();
+    let r1 = out.join("runs").join(&ids[1]);
+    std::fs::write(r1.join("attempts.tsv"), "unix_time\thost\tcpu\tslurm_task\tslurm_restarts\n1\tnode2\tIntel Xeon Gold 6248\t7_1\t0\n").unwrap();
+    let st = sweep(&d, &["--status", out.to_str().unwrap()]);
+    let s = text(&st);
+    let l0 = line_of(&s, &ids[0]);
+    assert!(
+        l0.contains(" on node1, node7 (mixed CPU types: Intel Xeon Gold 6248; AMD EPYC 7742)"),
+        "{l0}"
+    );
+    let l1 = line_of(&s, &ids[1]);
+    assert!(l1.contains(" on node2") && !l1.contains("mixed"), "{l1}");
+    let _ = std::fs::remove_dir_all(&d);
 }

@@ -4,12 +4,14 @@
 //! The runs are `rrs-sim train` processes (this binary's path, unless the plan names another
 //! command), so nothing here depends on the learner's insides: only on the files that `train`
 //! leaves in its `--out` folder ([`layout::train_files`]).
+pub mod cluster;
 pub mod exec;
 pub mod layout;
 pub mod local;
 pub mod plan;
 pub mod progress;
 pub mod queue;
+pub mod resources;
 pub mod slurm;
 pub mod status;
 pub mod submit;
@@ -121,6 +123,18 @@ pub fn runs_in_folder(plan: &Plan, earlier: Option<&Manifest>) -> Result<Vec<Run
 /// # Errors
 /// Naming the run and what `train` says.
 pub fn check_train_flags(run: &Run) -> Result<()> {
+    if let Some(config) = train_config(run)? {
+        config.validate().map_err(|e| anyhow::anyhow!("run {}: {e}", run.id))?;
+    }
+    Ok(())
+}
+
+/// The configuration that `train` would make of a run's flags (`None` for a run that only
+/// resumes a folder).
+///
+/// # Errors
+/// When `train` would refuse the flags (naming the run).
+pub fn train_config(run: &Run) -> Result<Option<crate::train::config::TrainConfig>> {
     #[derive(clap::Parser)]
     #[command(name = "rrs-sim train", no_binary_name = true)]
     struct Probe {
@@ -134,10 +148,7 @@ pub fn check_train_flags(run: &Run) -> Result<()> {
     let probe = <Probe as clap::Parser>::try_parse_from(&argv).map_err(|e| {
         anyhow::anyhow!("run {}: `train` would refuse its flags: {}", run.id, e.to_string().trim())
     })?;
-    if let Some(config) = probe.args.config() {
-        config.validate().map_err(|e| anyhow::anyhow!("run {}: {e}", run.id))?;
-    }
-    Ok(())
+    Ok(probe.args.config())
 }
 
 /// Makes the sweep folder for `plan`: the manifest, the plan's copy, and each run's folder and

@@ -13,27 +13,30 @@ use anyhow::{Context, Result, bail};
 
 use super::layout::write_atomic;
 use super::plan::SlurmConfig;
+use super::resources::Resources;
 
 /// `'text'` for bash, with any `'` inside escaped.
 fn quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', r"'\''"))
 }
 
-/// How the array tasks run: the binary, the Slurm settings, and whether a finished run keeps
-/// its checkpoint.
+/// How the array tasks run: the binary, the Slurm settings, the tasks' time and memory, and
+/// whether a finished run keeps its checkpoint.
 #[derive(Debug, Clone, Copy)]
 pub struct Task<'a> {
     /// The `rrs-sim` binary that the tasks run.
     pub exe: &'a Path,
-    /// Resources and options.
+    /// Options (the time and memory of `resources` replace the plan's).
     pub cfg: &'a SlurmConfig,
+    /// The time limit and memory of every task of the array.
+    pub resources: &'a Resources,
     /// Keep a finished run's checkpoint.
     pub keep_checkpoint: bool,
 }
 
 /// The job-array script that runs `ids` of the sweep folder `dir` as `task` says.
 pub fn script(name: &str, dir: &Path, ids: &[String], task: Task<'_>) -> String {
-    let Task { exe, cfg, keep_checkpoint } = task;
+    let Task { exe, cfg, resources, keep_checkpoint } = task;
     let logs = dir.join("slurm").join("logs");
     let mut s = String::from("#!/bin/bash\n");
     let mut opt = |line: String| {
@@ -43,10 +46,10 @@ pub fn script(name: &str, dir: &Path, ids: &[String], task: Task<'_>) -> String 
     let limit = cfg.max_parallel.map_or(String::new(), |n| format!("%{n}"));
     opt(format!("--array=0-{}{limit}", ids.len().saturating_sub(1)));
     opt(format!("--output={}", logs.join("%A_%a.out").display()));
-    opt(format!("--time={}", cfg.time));
+    opt(format!("--time={}", resources.time));
     opt("--ntasks=1".into());
     opt(format!("--cpus-per-task={}", cfg.cpus_per_task));
-    opt(format!("--mem={}", cfg.mem));
+    opt(format!("--mem={}", resources.mem));
     if let Some(p) = &cfg.partition {
         opt(format!("--partition={p}"));
     }
@@ -130,9 +133,9 @@ mod tests {
     #[test]
     fn script_has_the_resources_and_one_task_per_run() {
         let cfg = SlurmConfig {
-            time: "01:30:00".into(),
+            time: "04:00:00".into(),
             cpus_per_task: 2,
-            mem: "3G".into(),
+            mem: Some("4G".into()),
             partition: Some("gpu".into()),
             max_parallel: Some(4),
             extra: vec!["--account=rl".into()],
@@ -140,9 +143,16 @@ mod tests {
             max_requeues: 2,
             prologue: vec!["module load gcc".into()],
             max_submit: None,
+            overrides: Vec::new(),
         };
+        let resources = Resources { time: "01:30:00".into(), mem: "3G".into() };
         let ids = vec!["a-1".to_string(), "b'2".to_string(), "c".to_string()];
-        let task = Task { exe: Path::new("/bin/rrs sim"), cfg: &cfg, keep_checkpoint: false };
+        let task = Task {
+            exe: Path::new("/bin/rrs sim"),
+            cfg: &cfg,
+            resources: &resources,
+            keep_checkpoint: false,
+        };
         let s = script("study", Path::new("/sw/out"), &ids, task);
         for line in [
             "#SBATCH --job-name=study",

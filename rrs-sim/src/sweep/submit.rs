@@ -1,18 +1,15 @@
 //! Submitting a Slurm sweep: which runs (not the finished, queued or running ones; at most the
-//! plan's `max-submit`), in how many job arrays (at most the cluster's `MaxArraySize` tasks
-//! each), with which binary (a copy in the sweep folder, named by its hash), and where (never
-//! under /tmp, which compute nodes do not share).
+//! plan's `max-submit` and the cluster's submit limits, [`super::cluster`]), in how many job
+//! arrays (one per distinct time and memory, [`super::resources`], each of at most the cluster's
+//! `MaxArraySize` tasks), with which binary (a copy in the sweep folder, named by its hash), and
+//! where (never under /tmp, which compute nodes do not share).
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
 use super::layout::{Manifest, write_atomic};
-use super::plan::Plan;
+use super::plan::{Plan, Run};
 use super::slurm::{Task, script, submit, write_script};
-
-/// Slurm's default `MaxArraySize`: array indices 0 to 1000.
-pub const DEFAULT_MAX_ARRAY_SIZE: usize = 1001;
 
 /// How `rrs-sim sweep` submits.
 #[derive(Debug, Clone, Default)]
@@ -23,30 +20,6 @@ pub struct Options {
     pub dry_run: bool,
     /// More `#SBATCH` options from the command line (after the plan's `extra`).
     pub sbatch_args: Vec<String>,
-}
-
-/// `MaxArraySize` from the text of `scontrol show config`, if it is there.
-pub fn parse_max_array_size(config: &str) -> Option<usize> {
-    config.lines().find_map(|l| {
-        let (key, value) = l.split_once('=')?;
-        (key.trim() == "MaxArraySize").then(|| value.trim().parse().ok())?
-    })
-}
-
-/// The cluster's `MaxArraySize` (`scontrol show config`), else Slurm's default, with a line.
-fn max_array_size() -> usize {
-    let o = Command::new("scontrol").args(["show", "config"]).output();
-    match o.ok().filter(|o| o.status.success()) {
-        Some(o) => parse_max_array_size(&String::from_utf8_lossy(&o.stdout))
-            .unwrap_or(DEFAULT_MAX_ARRAY_SIZE),
-        None => {
-            eprintln!(
-                "rrs-sim sweep: `scontrol show config` did not answer; arrays of at most \
-                 {DEFAULT_MAX_ARRAY_SIZE} tasks (Slurm's default MaxArraySize)"
-            );
-            DEFAULT_MAX_ARRAY_SIZE
-        }
-    }
 }
 
 /// Set to `1` on a single-node cluster, whose `/tmp` its only node shares: the check below then
@@ -133,28 +106,60 @@ pub fn run(
         eprintln!("rrs-sim sweep: every unfinished run is queued or running; nothing to submit");
         return Ok(());
     }
-    if let Some(cap) = plan.slurm.max_submit
-        && todo.len() > cap
+    let config = super::cluster::show_config();
+    let mut limits: Vec<super::cluster::SubmitLimit> = plan
+        .slurm
+        .max_submit
+        .map(|n| super::cluster::SubmitLimit { jobs: n, why: "the plan's max-submit".into() })
+        .into_iter()
+        .collect();
+    limits.extend(super::cluster::submit_limits(&config));
+    if let Some(limit) = limits.iter().min_by_key(|l| l.jobs)
+        && todo.len() > limit.jobs
     {
+        if limit.jobs == 0 {
+            eprintln!(
+                "rrs-sim sweep: submitting none of {} runs ({}); run `rrs-sim sweep` again when \
+                 jobs have left the queue",
+                todo.len(),
+                limit.why
+            );
+            return Ok(());
+        }
         eprintln!(
-            "rrs-sim sweep: submitting {cap} of {} runs (the plan's max-submit); the next \
-             `rrs-sim sweep` submits more",
-            todo.len()
+            "rrs-sim sweep: submitting {} of {} runs ({}); the next `rrs-sim sweep` submits more",
+            limit.jobs,
+            todo.len(),
+            limit.why
         );
-        todo.truncate(cap);
+        todo.truncate(limit.jobs);
     }
     let mut cfg = plan.slurm.clone();
     cfg.extra.extend(opts.sbatch_args.iter().cloned());
     let exe = std::env::current_exe().context("cannot find the path of this executable")?;
     let (bin, hash) = stage_binary(&dir, &exe, !opts.dry_run)?;
-    let task = Task { exe: &bin, cfg: &cfg, keep_checkpoint: plan.keep_checkpoints };
-    let size = max_array_size().max(1);
-    let chunks: Vec<&[String]> = todo.chunks(size).collect();
-    for (k, ids) in chunks.iter().enumerate() {
-        let name = if chunks.len() == 1 { plan.name.clone() } else { format!("{}-{k}", plan.name) };
+    let by_id: std::collections::HashMap<&str, &Run> =
+        manifest.runs.iter().map(|r| (r.id.as_str(), r)).collect();
+    let runs: Vec<&Run> = todo.iter().filter_map(|id| by_id.get(id.as_str()).copied()).collect();
+    let groups = super::resources::groups(plan, &runs);
+    let size = super::cluster::max_array_size(&config).max(1);
+    let arrays: Vec<(&super::resources::Group, &[String])> =
+        groups.iter().flat_map(|g| g.ids.chunks(size).map(move |ids| (g, ids))).collect();
+    for (k, (group, ids)) in arrays.iter().enumerate() {
+        let name = if arrays.len() == 1 { plan.name.clone() } else { format!("{}-{k}", plan.name) };
+        let res = &group.resources;
+        let task =
+            Task { exe: &bin, cfg: &cfg, resources: res, keep_checkpoint: plan.keep_checkpoints };
+        let what = format!(
+            "{} array tasks, --time={} --mem={} (memory: {})",
+            ids.len(),
+            res.time,
+            res.mem,
+            group.why.join("; ")
+        );
         if opts.dry_run {
             println!(
-                "# {name}.sbatch (dry run: not written; binary {} = hash {hash})",
+                "# {name}.sbatch (dry run: not written; binary {} = hash {hash}): {what}",
                 exe.display()
             );
             print!("{}", script(&name, &dir, ids, task));
@@ -162,13 +167,12 @@ pub fn run(
         }
         let path = write_script(&name, &dir, ids, task)?;
         if opts.no_submit {
-            eprintln!("rrs-sim sweep: wrote {} (not submitted)", path.display());
+            eprintln!("rrs-sim sweep: wrote {} (not submitted): {what}", path.display());
             continue;
         }
         let job = submit(&dir, &path, ids)?;
         eprintln!(
-            "rrs-sim sweep: submitted job {job} ({} array tasks, {}; binary {hash}); `rrs-sim sweep --status {}` tells how far it got",
-            ids.len(),
+            "rrs-sim sweep: submitted job {job} ({what}; {}; binary {hash}); `rrs-sim sweep --status {}` tells how far it got",
             path.display(),
             dir.display()
         );
@@ -179,13 +183,6 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn max_array_size_from_the_config() {
-        let config = "Configuration data as of 2026-12-17T21:00:00\nMaxArraySize            = 3\nMaxJobCount = 10000\n";
-        assert_eq!(parse_max_array_size(config), Some(3));
-        assert_eq!(parse_max_array_size("MaxJobCount = 10\n"), None);
-    }
 
     #[test]
     fn tmp_is_refused() {

@@ -91,6 +91,18 @@ impl TaskName {
         }
     }
 
+    /// The lengths of the observation and of the action, as Gymnasium v5's (and [`make`]'s
+    /// environments', a test checks), known without loading the model: what a sweep sizes a
+    /// run's memory from.
+    pub const fn spaces(self) -> (usize, usize) {
+        match self {
+            TaskName::Hopper => (11, 3),
+            TaskName::HalfCheetah | TaskName::Walker2d => (17, 6),
+            TaskName::Ant => (105, 8),
+            TaskName::Humanoid | TaskName::HumanoidStandup => (348, 17),
+        }
+    }
+
     /// Gymnasium's id, e.g. `"HalfCheetah-v5"`.
     pub fn gym_id(self) -> String {
         format!("{}-v5", self.name())
