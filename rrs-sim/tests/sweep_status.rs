@@ -319,7 +319,7 @@ fn max_submit_dry_run_and_tmp() {
 
 /// Issue 19: memory per run from its task and replay (one array per distinct time and memory),
 /// and `[[slurm.override]]` groups. Before, every run asked for the same 4G, which Humanoid at
-/// 10^6 transitions overflows (it peaks near 5.5 GiB, twice its 2.7 GiB replay).
+/// 10^6 transitions overflows (it peaked at 5.37 GiB here, twice its 2.66 GiB replay).
 #[test]
 fn memory_from_the_task_and_overrides_make_one_array_per_resources() {
     use rrs_sim::TaskName;

@@ -22,7 +22,7 @@ use super::plan::{Plan, Run};
 pub const FALLBACK_MEM: &str = "4G";
 
 /// The resident memory of `rrs-sim train` apart from its replay buffer, MiB: measured
-/// (README, cluster section) as the peak less twice the buffer, 57 MiB for Humanoid (the
+/// (README, cluster section) as the peak less twice the buffer, 54 to 58 MiB for Humanoid (the
 /// largest model and networks of the six) with the default `256,256` networks, rounded up.
 /// Much wider networks need an explicit `mem`.
 pub const BASE_MIB: u64 = 64;
@@ -78,7 +78,7 @@ impl MemoryEstimate {
         with_margin.div_ceil(ROUND_MIB << 20) * ROUND_MIB
     }
 
-    /// As `sbatch --mem` takes it (`"7424M"`; Slurm's M is MiB).
+    /// As `sbatch --mem` takes it (`"6912M"`; Slurm's M is MiB).
     pub fn slurm_mem(&self) -> String {
         format!("{}M", self.mib())
     }
@@ -232,8 +232,10 @@ mod tests {
         let asked = mib << 20;
         assert!(asked >= peak * (100 + MARGIN_PERCENT) / 100, "{mib}");
         assert!(asked < peak * (100 + MARGIN_PERCENT) / 100 + (ROUND_MIB << 20), "{mib}");
-        // Above the old default of 4G, which such a run overflowed.
+        // Above the old default of 4G, which such a run overflowed, and above the peak measured
+        // for it (README: 5,635,004 kB at 10^6 Humanoid transitions) by more than 20%.
         assert!(mib > 4096);
+        assert!(asked > 5_635_004 * 1024 * 6 / 5, "{mib}");
         // The buffer holds min(steps, buffer-size) transitions.
         assert_eq!(MemoryEstimate::new(TaskName::Hopper, 300_000, 1_000_000).transitions, 300_000);
         assert_eq!(MemoryEstimate::new(TaskName::Hopper, 300_000, 1000).transitions, 1000);

@@ -1,4 +1,5 @@
-//! The Slurm executor: one `sbatch` job array, one array task per unfinished run.
+//! The Slurm executor: `sbatch` job arrays (one per distinct time and memory, [`super::resources`]),
+//! one array task per unfinished run.
 //!
 //! The script lists the runs' ids; array task `i` runs `rrs-sim sweep --run-one ID --out DIR` for
 //! the `i`-th, which starts or resumes that run exactly as a local worker would. So this binary

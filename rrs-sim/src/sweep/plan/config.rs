@@ -14,7 +14,7 @@ pub enum Executor {
     /// Worker processes on this machine.
     #[default]
     Local,
-    /// One Slurm job array, submitted with `sbatch`.
+    /// Slurm job arrays, submitted with `sbatch`.
     Slurm,
 }
 

@@ -147,7 +147,7 @@ impl Plan {
             if !is_slurm_size(mem) {
                 bail!(
                     "{what} mem = {mem:?} is not a size that `sbatch --mem` takes: digits and \
-                     an optional unit K, M, G or T (\"8G\", \"7424M\")"
+                     an optional unit K, M, G or T (\"8G\", \"6912M\")"
                 );
             }
             Ok(())
