@@ -42,10 +42,20 @@ pub(crate) fn div_digit(hi: u32, lo: u32, d: u32) -> (u32, u32) {
 /// without a divide instruction; tested on every host).
 #[inline]
 pub(crate) fn div_digit_serial(hi: u32, lo: u32, d: u32) -> (u32, u32) {
-    // r: the partial remainder; n: the dividend's low bits shift out at the top as the
-    // quotient's bits shift in at the bottom.
-    let (mut r, mut n) = (hi, lo);
-    for _ in 0..32 {
+    // Only the quotient's significant bits, to the byte: when `num >> k < d` the quotient has
+    // at most k bits, the bits of num above the lowest k start as the partial remainder and k
+    // steps remain (k = 16, 24 or 32), where 32 were taken before (a 13-bit quotient takes 16;
+    // the fixed-point quotients here have 16 bits or more). Constant shifts only: no count of leading zeros, no 64-bit shift routine on the Cortex-M0.
+    let num = (u64::from(hi) << 32) | u64::from(lo);
+    let d64 = u64::from(d);
+    let (k, mut r, mut n) = if num >> 16 < d64 {
+        (16, (num >> 16) as u32, lo << 16)
+    } else if num >> 24 < d64 {
+        (24, (num >> 24) as u32, lo << 8)
+    } else {
+        (32, hi, lo)
+    };
+    for _ in 0..k {
         // r < d <= 2^32 - 1, so 2r + bit < 2^33: `carry` is the 33rd bit.
         let carry = r >> 31;
         r = (r << 1) | (n >> 31);
@@ -108,10 +118,77 @@ pub(crate) fn div_round(a: i64, n: u32) -> i64 {
 }
 
 /// `floor(sqrt(v))`: on hosts with a hardware square root from it ([`isqrt_float`]),
-/// elsewhere bit by bit ([`isqrt_bits`]). Equal results (tested).
+/// elsewhere by one Newton step from a 16-bit root ([`isqrt_newton`]). Equal results (tested).
 #[inline]
 pub(crate) fn isqrt(v: u64) -> u64 {
-    if cfg!(rrs_hard_sqrt) { isqrt_float(v) } else { isqrt_bits(v) }
+    if cfg!(rrs_hard_sqrt) { isqrt_float(v) } else { isqrt_newton(v) }
+}
+
+/// `floor(sqrt(v))` of a 32-bit value, bit by bit in 32-bit operations (16 rounds at most).
+#[inline]
+pub(crate) fn isqrt32(v: u32) -> u32 {
+    let (mut rem, mut root) = (v, 0u32);
+    let mut bit = 1u32 << 30;
+    while bit > v {
+        bit >>= 2;
+    }
+    while bit != 0 {
+        if rem >= root + bit {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    root
+}
+
+/// `floor(sqrt(v))` for cores without a hardware root: `w = v 4^s` with its top word `t` in
+/// `[2^30, 2^32)`, `r0 = (isqrt32(t) + 1) 2^16`, which is above `sqrt(w)` by less than `2^16`;
+/// one integer Newton step `r1 = (r0 + floor(w / r0)) / 2` (one [`div_digit`]: `t < r0`) is then
+/// at least `floor(sqrt(w))` (Newton from above never undershoots the floor) and above
+/// `sqrt(w)` by at most `(r0 - sqrt w)^2 / (2 r0) < 1`; `r1 >> s` is the root of `v` or one
+/// more, which one comparison of `r^2` with `v` settles. A division and 16 cheap rounds where
+/// [`isqrt_bits`] takes 32 rounds of 64-bit operations.
+#[inline]
+pub(crate) fn isqrt_newton(v: u64) -> u64 {
+    if v >> 32 == 0 {
+        return u64::from(isqrt32(v as u32));
+    }
+    // w = v 4^s with w >= 2^62 (v >= 2^32): where counting leading zeros is a routine of its
+    // own (Cortex-M0), by four constant shifts.
+    let (w, s) = if cfg!(rrs_soft_div) {
+        let (mut w, mut s) = (v, 0);
+        if w >> 48 == 0 {
+            (w, s) = (w << 16, 8);
+        }
+        if w >> 56 == 0 {
+            (w, s) = (w << 8, s + 4);
+        }
+        if w >> 60 == 0 {
+            (w, s) = (w << 4, s + 2);
+        }
+        if w >> 62 == 0 {
+            (w, s) = (w << 2, s + 1);
+        }
+        (w, s)
+    } else {
+        let s = v.leading_zeros() / 2;
+        (v << (2 * s), s)
+    };
+    let t = (w >> 32) as u32;
+    let r16 = isqrt32(t);
+    let r1 = if r16 == 0xffff {
+        // r0 = 2^32: w / r0 is t itself.
+        ((1u64 << 32) + u64::from(t)) >> 1
+    } else {
+        let r0 = (r16 + 1) << 16;
+        let (q, _) = div_digit(t, w as u32, r0);
+        (u64::from(r0) + u64::from(q)) >> 1
+    };
+    let r = r1 >> s;
+    if r * r > v { r - 1 } else { r }
 }
 
 /// `floor(sqrt(v))` from the correctly rounded `f64` root, corrected to the exact floor: `v`
@@ -130,8 +207,9 @@ pub(crate) fn isqrt_float(v: u64) -> u64 {
     r
 }
 
-/// `floor(sqrt(v))`, bit by bit (no division, no multiplication): for cores without an FPU.
-#[inline]
+/// `floor(sqrt(v))`, bit by bit in 64-bit operations (no division, no multiplication): the
+/// former root of cores without an FPU, kept as a reference of the tests.
+#[cfg(test)]
 pub(crate) fn isqrt_bits(v: u64) -> u64 {
     let mut rem = v;
     let mut root = 0u64;
@@ -486,6 +564,8 @@ mod tests {
                 prop_assert_eq!(isqrt(x), x.isqrt());
                 prop_assert_eq!(isqrt_bits(x), x.isqrt());
                 prop_assert_eq!(isqrt_float(x), x.isqrt());
+                prop_assert_eq!(isqrt_newton(x), x.isqrt());
+                prop_assert_eq!(isqrt32(x as u32), (x as u32).isqrt());
             }
         }
 
@@ -600,6 +680,30 @@ mod tests {
             let old = crate::activation::g_rational_generic(u);
             assert!((old.to_bits() - g(bits)).abs() <= 1, "g({u}): {} vs {old}", g(bits));
             bits += if bits.abs() < 20 << 16 { 1 } else { 7 };
+        }
+    }
+
+    /// Around every power of two and the squares next to it, and at the top of the range
+    /// (where the 16-bit root is `0xffff` and `r0 = 2^32`): the Newton root is the exact floor.
+    #[test]
+    fn isqrt_newton_edges() {
+        let mut xs = vec![0, 1, 2, 3, u64::MAX, u64::MAX - 1, (1 << 32) - 1, 1 << 32];
+        for e in 0..64 {
+            let p = 1u64 << e;
+            xs.extend([p - 1, p, p + 1]);
+            let r = p.isqrt();
+            for rr in [r.saturating_sub(1), r, r + 1] {
+                xs.extend([rr * rr, (rr * rr).saturating_sub(1), rr * rr + 2 * rr]);
+            }
+        }
+        for r in (u64::from(u32::MAX) - 70_000)..=u64::from(u32::MAX) {
+            xs.extend([r * r, r * r - 1, (r * r).saturating_add(2 * r)]);
+        }
+        for x in xs {
+            assert_eq!(isqrt_newton(x), x.isqrt(), "{x}");
+        }
+        for x in 0..1u32 << 20 {
+            assert_eq!(isqrt32(x), x.isqrt());
         }
     }
 

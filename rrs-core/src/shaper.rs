@@ -273,8 +273,20 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// observation.
     #[inline]
     pub fn shape(&self, r: T) -> Result<T, Error> {
-        let stats = self.state.stats.summary().ok_or(Error::Empty)?;
+        let stats = self.shape_stats()?;
         self.shape_summary(&stats, r)
+    }
+
+    /// The statistics that shaping reads: without the standard deviation unless the scale is
+    /// [`Scale::Std`] (in fixed point the root and a division are most of a summary's cost).
+    #[inline]
+    fn shape_stats(&self) -> Result<Summary<T>, Error> {
+        let stats = if self.config.scale == Scale::Std {
+            self.state.stats.summary()
+        } else {
+            self.state.stats.summary_without_std()
+        };
+        stats.ok_or(Error::Empty)
     }
 
     #[inline(always)]
@@ -292,7 +304,7 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// [`Error::NonFinite`] if any reward is NaN or infinite, [`Error::Empty`] before the first
     /// observation; in both cases the slice is left untouched.
     pub fn shape_batch(&self, rewards: &mut [T]) -> Result<(), Error> {
-        let stats = self.state.stats.summary().ok_or(Error::Empty)?;
+        let stats = self.shape_stats()?;
         let alpha = &self.state.alpha;
         self.config.shape_batch_inv(&stats, alpha.alpha(), alpha.inv_alpha(), rewards)
     }

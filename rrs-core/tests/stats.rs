@@ -69,7 +69,10 @@ fn running_matches<T: Real + ExactValue>(raw: &[f64]) -> Result<(), TestCaseErro
     for (i, &x) in xs.iter().enumerate() {
         stats.push(x).unwrap();
         exact.push(x);
-        check_summary(&stats.summary().unwrap(), &exact, &xs[..=i])?;
+        let s = stats.summary().unwrap();
+        check_summary(&s, &exact, &xs[..=i])?;
+        // What `shape` reads: the same but for std, bit for bit.
+        prop_assert_eq!(stats.summary_without_std(), Some(Summary { std: T::ZERO, ..s }));
     }
     Ok(())
 }
@@ -82,8 +85,10 @@ fn window_matches<T: Real + ExactValue, const N: usize>(raw: &[f64]) -> Result<(
         window.push(x).unwrap();
         exact.push(x);
         let contents = &xs[(i + 1).saturating_sub(N)..=i];
-        check_summary(&window.summary().unwrap(), &exact.sums, contents)?;
-        prop_assert_eq!(window.std(), Some(window.summary().unwrap().std));
+        let s = window.summary().unwrap();
+        check_summary(&s, &exact.sums, contents)?;
+        prop_assert_eq!(window.std(), Some(s.std));
+        prop_assert_eq!(window.summary_without_std(), Some(Summary { std: T::ZERO, ..s }));
         // The window holds exactly the last N values.
         let mut held: Vec<f64> = window.values().iter().map(|v| v.to_f64()).collect();
         let mut want: Vec<f64> = contents.iter().map(|v| v.to_f64()).collect();
@@ -427,6 +432,7 @@ proptest! {
         let same = |n: &ExactMoments32, w: &ExactMoments<I16F16>| -> Result<(), TestCaseError> {
             prop_assert_eq!(n.count(), w.count());
             prop_assert_eq!(n.mean_std(), w.mean_std());
+            prop_assert_eq!((n.mean_of_mean_std(), w.mean_of_mean_std()), (n.mean_std().0, w.mean_std().0));
             prop_assert_eq!((n.mean(), n.std(), n.variance()), (w.mean(), w.std(), w.variance()));
             prop_assert_eq!(u128::from(n.variance_raw()), w.variance_raw());
             Ok(())

@@ -47,6 +47,15 @@ pub trait Statistics<T: Real> {
     fn summary(&self) -> Option<Summary<T>>;
     /// Population standard deviation, or `None` when empty.
     fn std(&self) -> Option<T>;
+    /// [`summary`](Self::summary) with every field but `std` bit for bit the same and `std`
+    /// left at 0, for callers that do not read it ([`Shaper::shape`](crate::Shaper::shape)
+    /// unless the scale is [`Scale::Std`](crate::Scale::Std)): in fixed point it skips a
+    /// division and an integer root. The default is `summary` itself.
+    #[doc(hidden)]
+    #[inline]
+    fn summary_without_std(&self) -> Option<Summary<T>> {
+        self.summary()
+    }
     /// Forgets every reward.
     fn clear(&mut self);
 

@@ -108,6 +108,17 @@ impl<T: Real> Statistics<T> for RunningStats<T> {
     }
 
     #[inline]
+    fn summary_without_std(&self) -> Option<Summary<T>> {
+        (self.count() > 0).then(|| Summary {
+            count: self.count(),
+            mean: self.moments.mean_of_mean_std().max(self.min).min(self.max),
+            std: T::ZERO,
+            min: self.min,
+            max: self.max,
+        })
+    }
+
+    #[inline]
     fn std(&self) -> Option<T> {
         (self.count() > 0).then(|| self.moments.std())
     }

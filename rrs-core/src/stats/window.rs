@@ -181,6 +181,19 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
     }
 
     #[inline]
+    fn summary_without_std(&self) -> Option<Summary<T>> {
+        if self.ring.is_empty() {
+            return None;
+        }
+        let head = self.head();
+        let max = self.suffix_max[head].max(self.lap_max);
+        let min = self.suffix_min[head].min(self.lap_min);
+        let count = if self.ring.is_full() { (N - head) as u64 } else { 0 };
+        let mean = self.moments.window_mean(&self.suffix[head], count);
+        Some(Summary { count: self.count(), mean: mean.max(min).min(max), std: T::ZERO, min, max })
+    }
+
+    #[inline]
     fn std(&self) -> Option<T> {
         (!self.ring.is_empty()).then(|| self.mean_std(self.head()).1)
     }

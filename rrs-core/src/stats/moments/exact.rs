@@ -216,6 +216,12 @@ impl<T: Fixed> Moments<T> for ExactMoments<T> {
     }
 
     #[inline]
+    fn mean_of_mean_std(&self) -> T {
+        // The same division and rounding as `mean_std` (tested).
+        self.mean()
+    }
+
+    #[inline]
     fn variance(&self) -> T {
         // Raw units squared to raw units: drop FRAC_BITS, rounding down; saturate at MAX.
         T::from_raw((self.variance_raw() >> T::FRAC_BITS).min(i128::MAX as u128) as i128)

@@ -157,6 +157,12 @@ impl Moments<I16F16> for ExactMoments32 {
     }
 
     #[inline]
+    fn mean_of_mean_std(&self) -> I16F16 {
+        // The same division and rounding as `mean_std` (tested).
+        self.mean()
+    }
+
+    #[inline]
     fn variance(&self) -> I16F16 {
         // Raw units squared to raw units: drop 16 bits, rounding down.
         let v = self.variance_raw() >> 16;

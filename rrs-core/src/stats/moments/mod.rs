@@ -33,6 +33,11 @@ macro_rules! window_by_exact_removal {
         fn window_mean_std(&self, _suffix: &(), _count: u64) -> ($t, $t) {
             self.mean_std()
         }
+
+        #[inline]
+        fn window_mean(&self, _suffix: &(), _count: u64) -> $t {
+            self.mean_of_mean_std()
+        }
     };
 }
 
@@ -89,6 +94,12 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
     fn mean_std(&self) -> (T, T) {
         (self.mean(), self.std())
     }
+    /// `mean_std().0`, bit for bit, without computing the standard deviation where that costs
+    /// (fixed point: a division and an integer root). The default computes both.
+    #[inline]
+    fn mean_of_mean_std(&self) -> T {
+        self.mean_std().0
+    }
     /// Whether the count has reached the most samples the accumulator holds exactly, so that
     /// further pushes are ignored (only [`ExactMoments32`], at `2^32 - 1`; the others count to
     /// `2^64 - 1`, 584 years at 1 GHz).
@@ -121,4 +132,10 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
     /// Mean and standard deviation of a window made of the last lap's suffix `suffix` (of
     /// `count` rewards; `count = 0` before the first lap has ended) and `self`'s rewards.
     fn window_mean_std(&self, suffix: &Self::Suffix, count: u64) -> (T, T);
+    /// `window_mean_std(suffix, count).0`, bit for bit, without the standard deviation where
+    /// that costs (see [`mean_of_mean_std`](Self::mean_of_mean_std)). The default computes both.
+    #[inline]
+    fn window_mean(&self, suffix: &Self::Suffix, count: u64) -> T {
+        self.window_mean_std(suffix, count).0
+    }
 }
