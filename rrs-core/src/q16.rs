@@ -45,7 +45,8 @@ pub(crate) fn div_digit_serial(hi: u32, lo: u32, d: u32) -> (u32, u32) {
     // Only the quotient's significant bits, to the byte: when `num >> k < d` the quotient has
     // at most k bits, the bits of num above the lowest k start as the partial remainder and k
     // steps remain (k = 16, 24 or 32), where 32 were taken before (a 13-bit quotient takes 16;
-    // the fixed-point quotients here have 16 bits or more). Constant shifts only: no count of leading zeros, no 64-bit shift routine on the Cortex-M0.
+    // the fixed-point quotients here have 16 bits or more). Constant shifts only: no count of
+    // leading zeros, no 64-bit shift routine on the Cortex-M0.
     let num = (u64::from(hi) << 32) | u64::from(lo);
     let d64 = u64::from(d);
     let (k, mut r, mut n) = if num >> 16 < d64 {
