@@ -105,6 +105,8 @@ impl<T: Real, const N: usize> WindowStats<T, N> {
     }
 
     /// The end of a lap: the suffix extremes of the whole ring, and an empty current lap.
+    #[inline(never)]
+    #[cold]
     fn end_lap(&mut self) {
         let (mut max, mut min) = (T::MIN, T::MAX);
         for ((&x, smax), smin) in
@@ -137,6 +139,7 @@ impl<T: Real, const N: usize> Default for WindowStats<T, N> {
 }
 
 impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
+    #[inline]
     fn push(&mut self, x: T) -> Result<(), Error> {
         if !x.is_finite() {
             return Err(Error::NonFinite);
@@ -178,6 +181,19 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
             min,
             max,
         })
+    }
+
+    #[inline]
+    fn summary_without_std(&self) -> Option<Summary<T>> {
+        if self.ring.is_empty() {
+            return None;
+        }
+        let head = self.head();
+        let max = self.suffix_max[head].max(self.lap_max);
+        let min = self.suffix_min[head].min(self.lap_min);
+        let count = if self.ring.is_full() { (N - head) as u64 } else { 0 };
+        let mean = self.moments.window_mean(&self.suffix[head], count);
+        Some(Summary { count: self.count(), mean: mean.max(min).min(max), std: T::ZERO, min, max })
     }
 
     #[inline]
