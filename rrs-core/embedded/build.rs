@@ -1,5 +1,5 @@
 //! Puts the memory map of the board that the target is emulated on (memory/TARGET.x) where
-//! cortex-m-rt's link.x finds it, as `memory.x`.
+//! cortex-m-rt's link.x finds it, as `memory.x`; links the (Arm) examples with defmt's `defmt.x`.
 use std::path::PathBuf;
 
 fn main() {
@@ -11,5 +11,9 @@ fn main() {
     std::fs::write(out.join("memory.x"), map).expect("write memory.x");
     println!("cargo::rustc-link-search={}", out.display());
     println!("cargo::rerun-if-changed={}", src.display());
+    // The examples log with defmt (Arm only): its linker script keeps the interned strings.
+    if std::env::var("CARGO_CFG_TARGET_ARCH").is_ok_and(|a| a == "arm") {
+        println!("cargo::rustc-link-arg-examples=-Tdefmt.x");
+    }
     println!("cargo::rerun-if-changed=build.rs");
 }

@@ -10,10 +10,14 @@
 //! on the target and exits with a pass or fail code, then reads `rrs-out.bin` and checks again
 //! on the host: every shaped value and the alpha trajectory. It prints one line per case and
 //! closes with `N passed, M failed`; `--report FILE` also writes the accuracy table as markdown.
+//!
+//! `rrs-embedded-host controller NAME=STATS:LOG[:DEFMT]...` checks the firmware example's runs
+//! instead (`controller`, run by `run-controller`).
 
 mod bounds;
 #[path = "../../../tests/common/mod.rs"]
 mod common;
+mod controller;
 mod qemu;
 mod streams;
 
@@ -29,7 +33,8 @@ use streams::cases;
 
 /// Mirrors `rrs_embedded::MAGIC` ("RRS1").
 const MAGIC: u32 = u32::from_le_bytes(*b"RRS1");
-/// Capacity of the firmware's windowed statistics (`qemu-tests.rs`, `WINDOW`).
+/// Capacity of the firmware's windowed statistics (`WINDOW` of `qemu-tests.rs` and
+/// `examples/controller.rs`).
 const WINDOW: usize = 32;
 
 /// Numeric type and activation under test, as the firmware numbers them.
@@ -188,6 +193,9 @@ fn check(e: &Expected, out: &[u8], pos: &mut usize) -> Outcome {
 
 fn run() -> Result<bool, String> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().is_some_and(|a| a == "controller") {
+        return controller::run(&args[1..]);
+    }
     let report = match args.iter().position(|a| a == "--report") {
         Some(i) if i + 1 < args.len() => {
             let path = PathBuf::from(args.remove(i + 1));
