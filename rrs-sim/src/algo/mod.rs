@@ -209,6 +209,29 @@ impl Agent {
         }
     }
 
+    /// Checks a loaded learner: of the learner `algo`, with the hyperparameters `hyper`, for
+    /// `obs_dim` observations and `act_dim` actions, every network of the layer widths these
+    /// give and with as many parameters, every optimizer of as many moments. A checkpoint
+    /// whose checksum holds but whose learner does not fit its run (edited, or written by a
+    /// buggy build) would otherwise index out of bounds at its first step.
+    ///
+    /// # Errors
+    /// A message naming the part that does not fit.
+    pub fn check(
+        &self,
+        algo: AlgoName,
+        hyper: &Hyper,
+        obs_dim: usize,
+        act_dim: usize,
+    ) -> Result<(), String> {
+        match (self, algo) {
+            (Agent::Td3(a), AlgoName::Td3) => a.check(hyper, obs_dim, act_dim),
+            (Agent::Sac(a), AlgoName::Sac) => a.check(hyper, obs_dim, act_dim),
+            (Agent::Ddpg(a), AlgoName::Ddpg) => a.check(hyper, obs_dim, act_dim),
+            _ => Err(format!("a learner of another algorithm than {algo}")),
+        }
+    }
+
     /// SAC's temperature; `None` for the others.
     pub fn temperature(&self) -> Option<f32> {
         match self {
@@ -226,6 +249,38 @@ impl Agent {
             Agent::Ddpg(a) => a.macs_per_update(batch),
         }
     }
+}
+
+/// The part of [`Agent::check`] that every learner shares: its hyperparameters and dimensions.
+pub(crate) fn check_learner(
+    own: &Hyper,
+    own_dims: (usize, usize),
+    hyper: &Hyper,
+    obs_dim: usize,
+    act_dim: usize,
+) -> Result<(), String> {
+    if own != hyper {
+        return Err("a learner of other hyperparameters than the run's".into());
+    }
+    if own_dims != (obs_dim, act_dim) {
+        return Err(format!(
+            "a learner of {} observations and {} actions, not {obs_dim} and {act_dim}",
+            own_dims.0, own_dims.1
+        ));
+    }
+    Ok(())
+}
+
+/// Checks one network of a loaded learner, and its optimizer when it has one.
+pub(crate) fn check_net(
+    what: &str,
+    net: &crate::nn::Mlp,
+    opt: Option<&crate::nn::Adam>,
+    sizes: &[usize],
+    output: crate::nn::Output,
+) -> Result<(), String> {
+    net.check(sizes, output).map_err(|e| format!("{what}: {e}"))?;
+    opt.map_or(Ok(()), |o| o.check(net.params.len())).map_err(|e| format!("{what}: {e}"))
 }
 
 /// Maps a normalized action in `[-1, 1]` to the task's bounds (linearly).

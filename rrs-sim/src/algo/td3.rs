@@ -9,7 +9,9 @@ use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
 use super::steps::{CriticBuffers, PolicyBuffers, critic_step, deterministic_policy_step};
-use super::{Hyper, UpdateStats, add_exploration_noise, backward_macs, concat};
+use super::{
+    Hyper, UpdateStats, add_exploration_noise, backward_macs, check_learner, check_net, concat,
+};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
 /// Reusable buffers of one update (not part of a checkpoint).
@@ -46,6 +48,26 @@ pub struct Td3 {
 }
 
 impl Td3 {
+    /// Checks a loaded learner against the run's hyperparameters and dimensions (see
+    /// [`Agent::check`](super::Agent::check)).
+    ///
+    /// # Errors
+    /// A message naming the part that does not fit.
+    pub fn check(&self, hyper: &Hyper, obs_dim: usize, act_dim: usize) -> Result<(), String> {
+        check_learner(&self.hyper, (self.obs_dim, self.act_dim), hyper, obs_dim, act_dim)?;
+        let actor = hyper.layer_sizes(obs_dim, act_dim);
+        let critic = hyper.layer_sizes(obs_dim + act_dim, 1);
+        check_net("actor", &self.actor, Some(&self.actor_opt), &actor, Output::Tanh)?;
+        check_net("actor target", &self.actor_target, None, &actor, Output::Tanh)?;
+        for i in 0..2 {
+            let (net, target, opt) =
+                (&self.critics[i], &self.critic_targets[i], &self.critic_opts[i]);
+            check_net("critic", net, Some(opt), &critic, Output::Identity)?;
+            check_net("critic target", target, None, &critic, Output::Identity)?;
+        }
+        Ok(())
+    }
+
     /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.
     pub fn new(hyper: &Hyper, obs_dim: usize, act_dim: usize, rng: &mut Pcg64) -> Self {
         let sizes = |i: usize, o: usize| hyper.layer_sizes(i, o);

@@ -27,6 +27,21 @@ impl Adam {
         Self { lr, beta1: 0.9, beta2: 0.999, eps: 1e-8, t: 0, m: vec![0.0; n], v: vec![0.0; n] }
     }
 
+    /// Checks that this optimizer (a loaded one) has moments for `n` parameters.
+    ///
+    /// # Errors
+    /// A message naming the lengths.
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        if self.m.len() != n || self.v.len() != n {
+            return Err(format!(
+                "Adam moments of {} and {} parameters, not {n}",
+                self.m.len(),
+                self.v.len()
+            ));
+        }
+        Ok(())
+    }
+
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.t

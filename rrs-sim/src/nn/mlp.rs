@@ -82,6 +82,31 @@ impl Mlp {
         Self { sizes: sizes.to_vec(), output, params }
     }
 
+    /// Checks that this network (a loaded one) has the layer widths `sizes` and the output
+    /// `output`, and as many parameters as they need, so that its passes cannot index out of
+    /// bounds.
+    ///
+    /// # Errors
+    /// A message naming what differs.
+    pub fn check(&self, sizes: &[usize], output: Output) -> Result<(), String> {
+        if self.sizes != sizes || self.output != output {
+            return Err(format!(
+                "a network of layers {:?} ({:?}), not {sizes:?} ({output:?})",
+                self.sizes, self.output
+            ));
+        }
+        let count = sizes
+            .windows(2)
+            .try_fold(0usize, |n, w| w[0].checked_mul(w[1])?.checked_add(w[1])?.checked_add(n));
+        if count != Some(self.params.len()) {
+            return Err(format!(
+                "a network of layers {sizes:?} with {} parameters, not {count:?}",
+                self.params.len()
+            ));
+        }
+        Ok(())
+    }
+
     /// Layer widths, inputs first.
     pub fn sizes(&self) -> &[usize] {
         &self.sizes

@@ -149,6 +149,35 @@ impl Arm {
         Ok(Self { shaper, extra })
     }
 
+    /// Checks a loaded arm against `fresh`, the arm its run starts with: the same variant and
+    /// configuration, the same kind of extra state with the same step size (its estimates and
+    /// frozen figures are the loaded run's own).
+    ///
+    /// # Errors
+    /// A message naming what differs.
+    pub fn check(&self, fresh: &Arm) -> Result<(), String> {
+        let (a, b) = (&self.shaper, &fresh.shaper);
+        if a.variant() != b.variant() || a.config() != b.config() {
+            return Err(format!(
+                "a shaping arm of {:?}, the run's is {:?}",
+                a.variant(),
+                b.variant()
+            ));
+        }
+        let same = match (&self.extra, &fresh.extra) {
+            (Extra::RcSimple { step: s, .. }, Extra::RcSimple { step: t, .. })
+            | (Extra::RcValue { step: s, .. }, Extra::RcValue { step: t, .. }) => s == t,
+            (x, y) => std::mem::discriminant(x) == std::mem::discriminant(y),
+        };
+        if !same {
+            return Err(format!(
+                "a shaping arm of state {:?}, the run's is {:?}",
+                self.extra, fresh.extra
+            ));
+        }
+        Ok(())
+    }
+
     /// One environment step: `reward` was just stored into the buffer whose statistics are
     /// `stats`. Steps the alpha rule (on the frozen summary once there is one) and `rc:simple`'s
     /// estimate.

@@ -17,6 +17,14 @@ pub const RC_SIMPLE_STEP: f64 = 1e-3;
 /// the estimate moves about as fast as the critic it centers.
 pub const RC_VALUE_STEP: f64 = 3e-4;
 
+/// Hidden layers of a network at most (a cap on what a configuration file can ask for; the
+/// papers' networks have two).
+pub const MAX_LAYERS: usize = 64;
+/// Width of a hidden layer at most (the papers' are 256 to 400).
+pub const MAX_WIDTH: usize = 1 << 16;
+/// Batch size at most (the papers' is 256).
+pub const MAX_BATCH: usize = 1 << 20;
+
 fn rc_simple_step() -> f64 {
     RC_SIMPLE_STEP
 }
@@ -144,7 +152,12 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), String> {
         self.task_name()?;
         let h = &self.hyper;
-        let checks: [(bool, &str); 9] = [
+        let finite = [h.gamma, h.tau, h.actor_lr, h.critic_lr, h.policy_noise, h.noise_clip]
+            .into_iter()
+            .chain([h.expl_noise, h.init_temperature, h.temperature_lr])
+            .chain(h.target_entropy)
+            .all(f32::is_finite);
+        let checks: [(bool, &str); 13] = [
             (self.steps > 0, "--steps must be above 0"),
             (self.eval_every > 0, "--eval-every must be above 0"),
             (self.checkpoint_every > 0, "--checkpoint-every must be above 0"),
@@ -160,6 +173,16 @@ impl TrainConfig {
                 "--reward-noise must be >= 0",
             ),
             (h.policy_delay > 0, "--policy-delay must be above 0"),
+            (
+                h.hidden.len() <= MAX_LAYERS && h.hidden.iter().all(|&w| w <= MAX_WIDTH),
+                "--hidden takes at most 64 widths of at most 65536",
+            ),
+            (h.batch <= MAX_BATCH, "--batch-size must be at most 1048576"),
+            (
+                self.steps.checked_add(self.checkpoint_every).is_some(),
+                "--steps plus --checkpoint-every must be below 2^64",
+            ),
+            (finite, "the learner's hyperparameters must be finite numbers"),
         ];
         if let Some((_, msg)) = checks.iter().find(|(ok, _)| !ok) {
             return Err((*msg).to_owned());

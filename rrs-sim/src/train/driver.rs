@@ -63,10 +63,14 @@ pub fn start(config: &TrainConfig, dir: &Path, opts: &RunOptions) -> Result<Outc
             dir.display()
         ));
     }
+    // What a start killed before its config.bin left.
+    files::remove_temporaries(dir);
     let bin = checkpoint::to_bytes(config).map_err(|e| e.to_string())?;
-    write_atomic(&dir.join(files::CONFIG_BIN), &bin)?;
+    // config.bin last: it marks the folder as a run's, so a process killed before it leaves a
+    // folder that `start` takes again, never a run without its config.toml.
     write_atomic(&dir.join(files::CONFIG), config_toml(config)?.as_bytes())?;
     write_atomic(&dir.join(files::METRICS_CSV), format!("{}\n", metrics_header()).as_bytes())?;
+    write_atomic(&dir.join(files::CONFIG_BIN), &bin)?;
     let mut env = make(config.task_name()?).map_err(|e| e.to_string())?;
     let state = TrainState::fresh(config, env.observation_dim(), env.action_dim())?;
     drive(state, env.as_mut(), dir, opts)
@@ -97,21 +101,21 @@ pub fn resume(dir: &Path, opts: &RunOptions) -> Result<Outcome, String> {
             ));
         }
         state
+            .check(env.observation_dim(), env.action_dim())
+            .map_err(|e| format!("{}: {e}", ckpt.display()))?;
+        state
     } else {
         TrainState::fresh(&config, env.observation_dim(), env.action_dim())?
     };
+    files::remove_temporaries(dir);
     // Rows of evaluations the state has not seen are recomputed: drop them.
     let csv_path = dir.join(files::METRICS_CSV);
-    let text = std::fs::read_to_string(&csv_path).unwrap_or_default();
-    let mut kept = format!("{}\n", metrics_header());
-    let last = state.last_eval.map(|e| e.0);
-    for line in text.lines().skip(1) {
-        let step = line.split(',').next().and_then(|s| s.parse::<u64>().ok());
-        if step.is_some_and(|s| last.is_some_and(|l| s <= l)) {
-            kept.push_str(line);
-            kept.push('\n');
-        }
-    }
+    let text = match std::fs::read(&csv_path) {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(format!("cannot read {}: {e}", csv_path.display())),
+    };
+    let kept = files::kept_metrics_rows(&text, state.last_eval.map(|e| e.0));
     write_atomic(&csv_path, kept.as_bytes())?;
     drive(state, env.as_mut(), dir, opts)
 }
@@ -198,7 +202,18 @@ fn drive(
         st.wall_s = wall_now;
         let t = Instant::now();
         let path = dir.join(files::CHECKPOINT);
-        let result = checkpoint::save(&path, st).map_err(|e| e.to_string());
+        let result = checkpoint::save(&path, st).map_err(|e| {
+            let kept = if path.exists() {
+                format!("{} is the previous one, unchanged", path.display())
+            } else {
+                "the run has no checkpoint yet".to_string()
+            };
+            format!(
+                "cannot write the checkpoint of step {}: {e}; {kept} (make room, then --resume {})",
+                st.step,
+                dir.display()
+            )
+        });
         st.wall_s = saved_wall;
         if result.is_ok() {
             let mb = std::fs::metadata(&path).map_or(0.0, |m| m.len() as f64 / 1e6);

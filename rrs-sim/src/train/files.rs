@@ -76,9 +76,58 @@ pub(crate) fn write_atomic(path: &Path, text: &[u8]) -> Result<(), String> {
         std::process::id(),
         COUNT.fetch_add(1, Ordering::Relaxed)
     ));
-    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
+    // On a full disk the write fails part way: the partial file goes, not to hold the space.
+    std::fs::write(&tmp, text).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io_err(&tmp)(e)
+    })?;
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         io_err(path)(e)
     })
+}
+
+/// Whether `name` is a temporary file of [`write_atomic`] or of rrs-std's checkpoint `save`
+/// (`.NAME.HOST.PID.N.tmp`, `.NAME.tmp-PID`) of one of the run's files.
+pub(crate) fn is_temporary(name: &str) -> bool {
+    [CONFIG, CONFIG_BIN, METRICS_CSV, CHECKPOINT, SUMMARY].iter().any(|f| {
+        name.strip_prefix('.').and_then(|n| n.strip_prefix(f)).is_some_and(|rest| {
+            (rest.starts_with('.') && rest.ends_with(".tmp")) || rest.starts_with(".tmp-")
+        })
+    })
+}
+
+/// Removes the temporary files that killed writers left in the run folder `dir` (the caller
+/// is its one writer, so none is in use); returns how many.
+pub(crate) fn remove_temporaries(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else { return 0 };
+    entries
+        .filter_map(Result::ok)
+        .filter(|e| is_temporary(&e.file_name().to_string_lossy()))
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .count()
+}
+
+/// The rows of a metrics CSV `text` that a resumed run keeps: the complete rows (as many cells
+/// as the header, ended by a newline) of the evaluations at or before `last` (the checkpoint's
+/// last evaluation), in increasing step order, each step once. A process killed, or stopped by
+/// a full disk, after its checkpoint may have written rows past it, the last one cut short.
+pub fn kept_metrics_rows(text: &str, last: Option<u64>) -> String {
+    let mut kept = format!("{}\n", metrics_header());
+    let mut previous: Option<u64> = None;
+    let complete = text.rfind('\n').map_or("", |end| &text[..end]);
+    for line in complete.lines().skip(1) {
+        if line.split(',').count() != METRICS_COLUMNS.len() {
+            continue;
+        }
+        let Some(step) = line.split(',').next().and_then(|s| s.parse::<u64>().ok()) else {
+            continue;
+        };
+        if last.is_some_and(|l| step <= l) && previous.is_none_or(|p| step > p) {
+            kept.push_str(line);
+            kept.push('\n');
+            previous = Some(step);
+        }
+    }
+    kept
 }

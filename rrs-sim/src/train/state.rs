@@ -104,7 +104,8 @@ impl TrainState {
                 derive_seed(seed, STREAM_AGENT),
             ),
             rng: Pcg64::seed_from_u64(derive_seed(seed, STREAM_ACTIONS)),
-            recent: VecDeque::with_capacity(config.reward_std_window),
+            // Grows to the window as rewards arrive: a huge window reserves nothing up front.
+            recent: VecDeque::with_capacity(config.reward_std_window.min(1 << 16)),
             last_eval: None,
             best_eval: None,
             last_update: None,
@@ -115,6 +116,65 @@ impl TrainState {
             next_checkpoint: config.checkpoint_every,
             builds: Vec::new(),
         })
+    }
+
+    /// Checks a loaded state (a checkpoint whose checksum holds) against its own configuration
+    /// and the task's dimensions, so that a state no run of this configuration can reach is a
+    /// clear error rather than a panic or wrong numbers later: a valid configuration, a learner
+    /// and a replay buffer of its shapes, its shaping arm, reward noise and windows, and counts
+    /// and times a run can have.
+    ///
+    /// # Errors
+    /// A message naming the first part that does not fit.
+    pub fn check(&self, obs_dim: usize, act_dim: usize) -> Result<(), String> {
+        let c = &self.config;
+        c.validate()?;
+        self.agent.check(c.algo, &c.hyper, obs_dim, act_dim)?;
+        let b = &self.buffer;
+        if (b.obs_dim(), b.act_dim(), b.capacity()) != (obs_dim, act_dim, c.buffer_size) {
+            return Err(format!(
+                "a replay buffer of {} transitions of {} observations and {} actions, not {} of \
+                 {obs_dim} and {act_dim}",
+                b.capacity(),
+                b.obs_dim(),
+                b.act_dim(),
+                c.buffer_size
+            ));
+        }
+        self.arm.check(&c.arm()?)?;
+        match &self.noise {
+            None if c.reward_noise == 0.0 => {}
+            Some(n) if n.beta() == c.reward_noise => {}
+            _ => return Err(format!("reward noise other than --reward-noise {}", c.reward_noise)),
+        }
+        let counts_fit = self.step <= c.steps
+            && self.episode <= self.step
+            && b.len() as u64 <= self.step
+            && self.recent.len() <= c.reward_std_window
+            && self.recent.len() as u64 <= self.step
+            && self.recent.iter().all(|r| r.is_finite())
+            && self.learn_steps <= self.step
+            && self.last_eval.is_none_or(|(s, m, d)| s <= self.step && !m.is_nan() && !d.is_nan())
+            && self.last_eval.is_some() == self.best_eval.is_some()
+            && self
+                .step
+                .checked_add(c.checkpoint_every)
+                .is_some_and(|limit| self.next_checkpoint <= limit);
+        let times_fit = [self.wall_s, self.learn_s].iter().all(|t| t.is_finite() && *t >= 0.0);
+        if !counts_fit || !times_fit {
+            return Err(format!(
+                "counts or times no run reaches (step {}, episode {}, {} transitions, {} recent \
+                 rewards, {} learning steps, next checkpoint {}, last evaluation {:?})",
+                self.step,
+                self.episode,
+                b.len(),
+                self.recent.len(),
+                self.learn_steps,
+                self.next_checkpoint,
+                self.last_eval
+            ));
+        }
+        Ok(())
     }
 
     /// Population standard deviation of the recent training rewards.
