@@ -4,6 +4,7 @@ pub mod algo;
 mod error;
 pub mod nn;
 pub mod report;
+pub mod rollout;
 pub mod setup;
 pub mod sweep;
 pub mod tasks;

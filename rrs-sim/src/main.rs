@@ -2,13 +2,11 @@
 //!
 //! `rrs-sim rollout --task T [--seed S] [--state FILE] [--actions FILE] [--steps N]` runs one
 //! episode and prints it as CSV, for comparing with another simulator.
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rand::{RngExt, SeedableRng};
-use rand_pcg::Pcg64;
 use rrs_sim::{TaskName, make};
 
 /// The simulated tasks of rrs: Gymnasium v5's MuJoCo locomotion tasks in Rust.
@@ -59,112 +57,21 @@ struct RolloutArgs {
     steps: Option<usize>,
 }
 
-/// Reads a file of comma-separated numbers, one row per non-empty line.
-fn read_rows(path: &Path) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    text.lines()
-        .enumerate()
-        .filter(|(_, line)| !line.trim().is_empty())
-        .map(|(i, line)| {
-            line.split(',')
-                .map(|cell| {
-                    cell.trim().parse::<f64>().map_err(|_| {
-                        format!("{}:{}: {:?} is not a number", path.display(), i + 1, cell.trim())
-                    })
-                })
-                .collect()
-        })
-        .collect()
-}
-
-fn csv(out: &mut impl Write, values: &[f64]) -> io::Result<()> {
-    for v in values {
-        write!(out, ",{v:?}")?;
-    }
-    Ok(())
-}
-
 fn rollout(args: &RolloutArgs) -> Result<(), String> {
+    use rrs_sim::rollout::{self, Actions, Start};
     let mut env = make(args.task).map_err(|e| e.to_string())?;
-    match &args.state {
-        Some(path) => {
-            let rows = read_rows(path)?;
-            let [qpos, qvel] = rows.as_slice() else {
-                return Err(format!(
-                    "{}: needs 2 lines (qpos, then qvel), found {}",
-                    path.display(),
-                    rows.len()
-                ));
-            };
-            env.reset_to_state(qpos, qvel).map_err(|e| format!("{}: {e}", path.display()))?;
-        }
-        None => {
-            env.reset(Some(args.seed)).map_err(|e| e.to_string())?;
-        }
-    }
-    let given = match &args.actions {
-        Some(path) => {
-            let rows = read_rows(path)?;
-            if let Some((i, row)) =
-                rows.iter().enumerate().find(|(_, r)| r.len() != env.action_dim())
-            {
-                return Err(format!(
-                    "{}: action {} has {} values, {} needs {}",
-                    path.display(),
-                    i + 1,
-                    row.len(),
-                    args.task,
-                    env.action_dim()
-                ));
-            }
-            Some(rows)
-        }
-        None => None,
+    let name = |path: &Path| path.display().to_string();
+    let start = match &args.state {
+        Some(path) => Start::State(rollout::read_rows(path)?, name(path)),
+        None => Start::Seed(args.seed),
     };
-    let steps = given.as_ref().map_or(args.steps.unwrap_or(usize::MAX), Vec::len);
-    let mut rng = Pcg64::seed_from_u64(args.seed.wrapping_add(0x5eed));
-    let mut action = vec![0.0; env.action_dim()];
-
+    let actions = match &args.actions {
+        Some(path) => Actions::Given(rollout::read_rows(path)?, name(path)),
+        None => Actions::Random { seed: args.seed, steps: args.steps },
+    };
     let stdout = io::stdout();
     let mut out = BufWriter::new(stdout.lock());
-    let io_err = |e: io::Error| format!("cannot write the output: {e}");
-    write!(out, "step,reward").map_err(io_err)?;
-    for term in env.reward_terms() {
-        write!(out, ",{term}").map_err(io_err)?;
-    }
-    write!(out, ",terminated,truncated").map_err(io_err)?;
-    for i in 0..env.observation_dim() {
-        write!(out, ",obs_{i}").map_err(io_err)?;
-    }
-    writeln!(out).map_err(io_err)?;
-    for i in 0..steps {
-        match &given {
-            Some(rows) => action.copy_from_slice(&rows[i]),
-            None => {
-                for (a, &(lo, hi)) in action.iter_mut().zip(env.action_bounds()) {
-                    *a = rng.random_range(lo..hi);
-                }
-            }
-        }
-        let step = env.step(&action).map_err(|e| format!("step {i}: {e}"))?;
-        write!(out, "{i},{:?}", step.reward).map_err(io_err)?;
-        csv(&mut out, step.reward_terms).map_err(io_err)?;
-        write!(out, ",{},{}", u8::from(step.terminated), u8::from(step.truncated))
-            .map_err(io_err)?;
-        csv(&mut out, step.observation).map_err(io_err)?;
-        writeln!(out).map_err(io_err)?;
-        if step.terminated || step.truncated {
-            if i + 1 < steps && given.is_some() {
-                eprintln!(
-                    "rrs-sim: the episode ended at step {i}; {} actions left unused",
-                    steps - i - 1
-                );
-            }
-            break;
-        }
-    }
-    out.flush().map_err(io_err)
+    rollout::run(args.task, env.as_mut(), &start, &actions, &mut out)
 }
 
 /// `train`: exit 0 when finished, 130 when stopped by a signal (resumable), 1 on an error.
