@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-use anyhow::{Result, anyhow};
+use anyhow::{Context as _, Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -281,14 +281,18 @@ pub fn write_figure(
     axes: Axes,
 ) -> Result<PathBuf> {
     register_font();
-    std::fs::create_dir_all(dir)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let cols = panels.len().clamp(1, 3) as u32;
     let rows = panels.len().div_ceil(cols as usize) as u32;
     let size = (520 * cols, 40 + 380 * rows);
     let png = dir.join(format!("{stem}.png"));
-    draw(&BitMapBackend::new(&png, size).into_drawing_area(), title, panels, axes)?;
+    // The backends' errors do not name the file (on a full disk or a read-only folder).
+    let cannot = |p: &Path| format!("cannot write {}", p.display());
+    draw(&BitMapBackend::new(&png, size).into_drawing_area(), title, panels, axes)
+        .with_context(|| cannot(&png))?;
     let svg = dir.join(format!("{stem}.svg"));
-    draw(&SVGBackend::new(&svg, size).into_drawing_area(), title, panels, axes)?;
+    draw(&SVGBackend::new(&svg, size).into_drawing_area(), title, panels, axes)
+        .with_context(|| cannot(&svg))?;
     Ok(png)
 }
 
