@@ -100,3 +100,24 @@ fn huge_length_fields_of_a_configuration_are_errors_or_grow() {
     c.hyper.gamma = f32::NAN;
     assert!(c.validate().unwrap_err().contains("finite"));
 }
+
+/// Finding 7: a plan of a few hundred bytes whose grid has 8 axes of 40 values asked
+/// `Plan::runs` for `Vec::with_capacity(40^8)` and aborted the process (12 such axes overflowed
+/// the product). The product is checked now and a grid above `MAX_RUNS` is a clear error.
+#[test]
+fn a_grid_of_too_many_runs_is_an_error_not_an_abort() {
+    use rrs_sim::sweep::plan::{MAX_RUNS, Plan};
+    let axis = (0..40).map(|i| i.to_string()).collect::<Vec<_>>().join(", ");
+    for axes in [8, 12] {
+        let grid: String = (0..axes).map(|a| format!("k{a} = [{axis}]\n")).collect();
+        // Parsing expands the grid to check it, so the plan itself is refused.
+        let err =
+            format!("{:#}", Plan::parse(&format!("name = \"big\"\n[grid]\n{grid}")).unwrap_err());
+        assert!(err.contains(&format!("more than {MAX_RUNS} runs")), "{axes} axes: {err}");
+    }
+    // At the cap itself, still runs: 10^5 = 10 * 10 * 10 * 10 * 10.
+    let ten = (0..10).map(|i| i.to_string()).collect::<Vec<_>>().join(", ");
+    let grid: String = (0..5).map(|a| format!("k{a} = [{ten}]\n")).collect();
+    let plan = Plan::parse(&format!("name = \"cap\"\n[grid]\n{grid}")).unwrap();
+    assert_eq!(plan.runs().unwrap().len(), MAX_RUNS);
+}

@@ -20,6 +20,9 @@ pub struct Flag {
 /// Flags of `train` that change where and how a run reports or stops, never its results. They
 /// are left out of run ids ([`Run::result_key`]) and do not separate runs into settings in the
 /// report. The one list of them (a test checks that each is a flag of `train`).
+/// Runs of one plan at most (the studies have 18 to 90).
+pub const MAX_RUNS: usize = 100_000;
+
 pub const OUTPUT_ONLY_FLAGS: [&str; 5] =
     ["out", "resume", "checkpoint-every", "quiet", "stop-after"];
 
@@ -140,7 +143,8 @@ impl Plan {
     /// Expands the grid into its runs, the first axis outermost.
     ///
     /// # Errors
-    /// When a value cannot be a flag, or two runs get the same id.
+    /// When a value cannot be a flag, two runs get the same id, or the grid has more than
+    /// [`MAX_RUNS`] runs.
     pub fn runs(&self) -> Result<Vec<Run>> {
         let axes = self.axes();
         let mut fixed = Vec::new();
@@ -149,7 +153,15 @@ impl Plan {
                 fixed.push(Flag { flag: flag_name(k), value: v });
             }
         }
-        let total: usize = axes.iter().map(|(_, v)| v.len()).product();
+        // The product of the axes' lengths, checked before anything is allocated for it: a
+        // plan of a few hundred bytes can ask for 40^8 runs (issue 17, fuzzing).
+        let total = axes
+            .iter()
+            .try_fold(1usize, |n, (_, v)| n.checked_mul(v.len()))
+            .filter(|&n| n <= MAX_RUNS)
+            .ok_or_else(|| {
+                anyhow::anyhow!("[grid] expands to more than {MAX_RUNS} runs: split the sweep")
+            })?;
         let mut runs = Vec::with_capacity(total);
         let mut seen = std::collections::HashSet::new();
         for n in 0..total {
