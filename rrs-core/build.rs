@@ -9,6 +9,7 @@
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(rrs_soft_div)");
     println!("cargo::rustc-check-cfg=cfg(rrs_hard_sqrt)");
+    println!("cargo::rustc-check-cfg=cfg(rrs_hard_f64)");
     println!("cargo::rerun-if-env-changed=TARGET");
     let target = std::env::var("TARGET").unwrap_or_default();
     let arch = target.split('-').next().unwrap_or("");
@@ -30,5 +31,8 @@ fn main() {
     };
     if hard_sqrt {
         println!("cargo::rustc-cfg=rrs_hard_sqrt");
+        // The same hosts compute in f64 in hardware: f32's exact activation takes its
+        // logarithm there (a soft-float f64 `ln` on an f32-only FPU would cost far more).
+        println!("cargo::rustc-cfg=rrs_hard_f64");
     }
 }
