@@ -19,6 +19,11 @@ pub enum Error {
     OutOfRange,
     /// The configuration is invalid.
     InvalidConfig(ConfigError),
+    /// A running state that this configuration cannot have produced was given to
+    /// [`Shaper::from_state`](crate::Shaper::from_state): an alpha other than the fixed one, or
+    /// for the adaptive rule an alpha that is not finite and `> 0` or a step count past the
+    /// window (a checkpoint resumed with another configuration, for example).
+    StateMismatch,
 }
 
 /// Why a [`Config`](crate::Config) was refused.
@@ -67,6 +72,7 @@ impl Error {
             Self::Empty => "no reward statistics yet: observe a reward before shaping",
             Self::OutOfRange => "reward too large for the statistics' float range",
             Self::InvalidConfig(_) => "invalid configuration",
+            Self::StateMismatch => "the running state does not fit the configuration",
         }
     }
 }

@@ -262,10 +262,10 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
     /// `config` is the one it ran with.
     ///
     /// # Errors
-    /// [`Error::InvalidConfig`] when [`Config::validate`] fails, or, as
-    /// [`ConfigError::AlphaNotPositive`], when the state's alpha rule cannot come from
-    /// `config`'s: another alpha than the fixed one, or for the adaptive rule an alpha that is
-    /// not finite and `> 0` or a step count past the window.
+    /// [`Error::InvalidConfig`] when [`Config::validate`] fails, [`Error::StateMismatch`] when
+    /// the state's alpha rule cannot come from `config`'s: another alpha than the fixed one, or
+    /// for the adaptive rule an alpha that is not finite and `> 0` or a step count past the
+    /// window.
     ///
     /// # Examples
     /// ```
@@ -290,7 +290,7 @@ impl<T: Real, S: Statistics<T>> Shaper<T, S> {
             }
         };
         if !fits {
-            return Err(ConfigError::AlphaNotPositive.into());
+            return Err(Error::StateMismatch);
         }
         Ok(Self { config, state })
     }

@@ -71,7 +71,7 @@ fn from_state_refuses_a_state_of_another_rule() {
         s.observe(r).unwrap();
     }
     assert!(s.alpha() < 1.0, "alpha moved: {}", s.alpha());
-    let bad = Error::InvalidConfig(ConfigError::AlphaNotPositive);
+    let bad = Error::StateMismatch;
     // Its alpha is not the fixed one; a shorter window than its step count.
     let fixed = Config::<f64>::new().with_fixed_alpha(1.0);
     assert_eq!(Shaper::from_state(fixed, s.state().clone()).unwrap_err(), bad);
