@@ -20,11 +20,11 @@ pub struct Flag {
 /// Flags of `train` that change where and how a run reports or stops, never its results. They
 /// are left out of run ids ([`Run::result_key`]) and do not separate runs into settings in the
 /// report. The one list of them (a test checks that each is a flag of `train`).
-/// Runs of one plan at most (the studies have 18 to 90).
-pub const MAX_RUNS: usize = 100_000;
-
 pub const OUTPUT_ONLY_FLAGS: [&str; 5] =
     ["out", "resume", "checkpoint-every", "quiet", "stop-after"];
+
+/// Runs of one plan at most (the studies have 18 to 90).
+pub const MAX_RUNS: usize = 100_000;
 
 /// Whether `flag` (without `--`) is one of the [`OUTPUT_ONLY_FLAGS`].
 pub fn is_output_only(flag: &str) -> bool {
