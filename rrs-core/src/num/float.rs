@@ -157,15 +157,16 @@ macro_rules! impl_float {
     };
 }
 
-/// `ln(1 + e)` for `e = e^-|u|` in `[0, 1]`, in `f32`. On hosts with hardware `f64` (the build
-/// script's `rrs_hard_f64`: x86 with SSE2, AArch64) by way of `f64`'s `ln(1 + e)`: `1 + e` is
-/// exact in `f64` for `e >= 2^-29`, and `ln` is faster than `log1p` in `f32` (glibc's `log1pf`
-/// was 43% of a windowed exact step); below `2^-20`, `e (1 - e / 2)` (relative error under
-/// `e^2 / 3 < 2^-41`). Elsewhere (firmware: soft-float or `f32`-only FPUs) `log1pf`.
+/// `ln(1 + e)` for `e = e^-|u|` in `[0, 1]`, in `f32`. With the `std` feature on hosts with
+/// hardware `f64` (the build script's `rrs_hard_f64`: x86 with SSE2, AArch64), by way of
+/// `f64`'s `ln(1 + e)`: `1 + e` is exact in `f64` for `e >= 2^-29`, and `ln` is faster than
+/// `log1p` in `f32` (glibc's `log1pf` was 43% of a windowed exact step); below `2^-20`,
+/// `e (1 - e / 2)` (relative error under `e^2 / 3 < 2^-41`). Otherwise libm's `log1pf`, the
+/// firmware's, so that a host build without `std` (the C API's) gives the firmware's bits.
 #[inline]
 fn ln_1p_f32(e: f32) -> f32 {
     use num_traits::Float;
-    if !cfg!(rrs_hard_f64) {
+    if !cfg!(all(feature = "std", rrs_hard_f64)) {
         Float::ln_1p(e)
     } else if e < 1.0 / (1u32 << 20) as f32 {
         e * (1.0 - 0.5 * e)
