@@ -17,6 +17,9 @@ use rrs_std::checkpoint;
 
 /// Kills at least this many.
 const KILLS: usize = 100;
+/// Kills that must land during a checkpoint write (the harness goes on killing at checkpoints
+/// until they have).
+const IN_WRITE: usize = 10;
 /// The seed of the kill schedule (change it to explore; the test prints it).
 const SEED: u64 = 17;
 
@@ -161,12 +164,14 @@ fn sigkill_at_random_instants_and_during_checkpoints_changes_nothing() {
         assert!(Instant::now() < deadline, "no end after {starts} starts, {kills} kills");
         let mut child = spawn(&dir);
         starts += 1;
-        if kills >= KILLS {
+        if kills >= KILLS && in_write >= IN_WRITE {
             let status = child.wait().unwrap();
             assert!(status.success(), "the last resume failed: {status}");
             break;
         }
-        let at_checkpoint = rng.below(2) == 0;
+        // Once KILLS are made, only kills at a checkpoint until IN_WRITE landed in a write (on a
+        // quiet machine a write is over in a millisecond, so fewer random kills land in one).
+        let at_checkpoint = rng.below(2) == 0 || kills >= KILLS;
         let killed = if at_checkpoint {
             // Kill when the k-th checkpoint's temporary file appears.
             let k = 1 + rng.below(3);
@@ -189,7 +194,7 @@ fn sigkill_at_random_instants_and_during_checkpoints_changes_nothing() {
                     }
                 }
                 was_there = there.is_some();
-                std::thread::sleep(Duration::from_micros(200));
+                // No sleep: a checkpoint write of this run lasts about a millisecond.
             }
         } else {
             // A random instant within the uninterrupted run's duration.
@@ -223,7 +228,7 @@ fn sigkill_at_random_instants_and_during_checkpoints_changes_nothing() {
          write), {starts} processes, uninterrupted run {run_s:.1} s"
     );
     assert!(kills >= KILLS);
-    assert!(in_write >= 10, "only {in_write} kills landed in a checkpoint write");
+    assert!(in_write >= IN_WRITE, "only {in_write} kills landed in a checkpoint write");
     let (a, b) = (curve(&whole), curve(&dir));
     assert_eq!(a.len(), 2 + 2500 / 250, "header, step 0 and every 250 steps");
     assert_eq!(a, b, "the metrics differ");
