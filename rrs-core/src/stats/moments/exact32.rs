@@ -4,7 +4,6 @@
 use fixed::types::I16F16;
 
 use super::Moments;
-use super::exact::std_raw_float;
 use crate::num::Fixed;
 
 /// Exact sums for `I16F16` in 64-bit and 96-bit integers: count `n` (`u32`), `S = sum(x)`
@@ -102,14 +101,58 @@ impl ExactMoments32 {
         if sn < r2 { q.saturating_sub(1) } else { q }
     }
 
+    /// `W = n Q - S^2 = n^2 variance` (raw units to the fourth power), exact: `n < 2^32` and
+    /// `Q < 2^94` give `n Q < 2^126` from two 64-bit products, `S^2 < 2^126`, and `W >= 0`
+    /// (Cauchy-Schwarz), so it needs no division by `n` first.
+    #[inline]
+    fn scaled_variance(&self) -> u128 {
+        let n = u64::from(self.n);
+        let n_q = (u128::from(n * u64::from(self.sum_sq_hi)) << 64)
+            + u128::from(n) * u128::from(self.sum_sq_lo);
+        let s = self.sum.unsigned_abs();
+        n_q.wrapping_sub(u128::from(s) * u128::from(s))
+    }
+
+    /// `floor(std) = floor(sqrt(W) / n)` in raw units from the `f64` root of `W` and an exact
+    /// check (`s` is the result exactly when `(s n)^2 <= W < ((s + 1) n)^2`), without waiting
+    /// for the division of `S` by `n`. The estimate `sqrt(W) * (1 / n)` carries a few roundings
+    /// of `2^-53` of a value below `2^31`, so it is within `2^-19` of the true root and its
+    /// floor within one of the result; `None` if not (never seen; then the division path).
+    #[inline]
+    fn std_raw_root(&self) -> Option<u64> {
+        let n = u64::from(self.n);
+        let w = self.scaled_variance();
+        // W < 2^126: both halves of a split at bit 63 convert as signed 64-bit integers.
+        let w_f = ((w >> 63) as i64) as f64 * 9_223_372_036_854_775_808.0
+            + ((w as u64 & (u64::MAX >> 1)) as i64) as f64;
+        // std < 2^31 raw: the clamp only keeps the products below in 64 bits.
+        let s = ((libm::sqrt(w_f) * (1.0 / n as f64)) as i64).clamp(0, 1 << 31) as u64;
+        // s + 2 <= 2^31 + 2 and n < 2^32: s n < 2^64.
+        let within = |s: u64| {
+            let sn = u128::from(s * n);
+            sn * sn <= w
+        };
+        if within(s) {
+            if !within(s + 1) {
+                Some(s)
+            } else if !within(s + 2) {
+                Some(s + 1)
+            } else {
+                None
+            }
+        } else if s > 0 && within(s - 1) {
+            Some(s - 1)
+        } else {
+            None
+        }
+    }
+
     /// `floor(std)` in raw units given `(m, r)`: on hosts with a hardware square root
-    /// [`std_raw_float`] (always in its range here: `n < 2^32`, `D < n 2^64`) unless its
-    /// estimate is off, otherwise the root of [`variance_raw_from`](Self::variance_raw_from).
+    /// [`std_raw_root`](Self::std_raw_root), otherwise (or if its estimate is off) the root of
+    /// [`variance_raw_from`](Self::variance_raw_from).
     #[inline]
     fn std_raw_from(&self, (m, r): (i64, u32)) -> u64 {
-        let fast = cfg!(rrs_hard_sqrt)
-            .then(|| std_raw_float(u64::from(self.n), self.deviations((m, r)), u64::from(r)))
-            .flatten();
+        let fast = if cfg!(rrs_hard_sqrt) { self.std_raw_root() } else { None };
         fast.unwrap_or_else(|| crate::q16::isqrt(self.variance_raw_from((m, r))))
     }
 }
@@ -201,6 +244,45 @@ impl Moments<I16F16> for ExactMoments32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// The state of `n` samples with sum `S` and the smallest `Q >= (s n)^2 + k n + S^2` that
+    /// makes `W = n Q - S^2` an integer state: `W` within `n` of `(s n)^2 + k n`, so `sqrt(W) /
+    /// n` lies within `2^-31` of an integer: where a float root is most likely to floor wrong.
+    fn near_square(n: u32, sum: i64, s: u64, k: i8) -> Option<ExactMoments32> {
+        let n128 = u128::from(n);
+        let base = (i128::from(s) * i128::from(n)).pow(2) + i128::from(k) * i128::from(n);
+        let num = base + i128::from(sum).pow(2);
+        let q = u128::try_from(num).ok()?.div_ceil(n128);
+        // Real samples: |S| <= n 2^31 and Q <= n 2^62 (every |x| <= 2^31).
+        // and W >= 0.
+        let fits = sum.unsigned_abs() <= u64::from(n) << 31
+            && q <= n128 << 62
+            && q * n128 >= u128::from(sum.unsigned_abs()).pow(2);
+        fits.then(|| ExactMoments32 { n, sum, sum_sq_lo: q as u64, sum_sq_hi: (q >> 64) as u32 })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        /// The division-free root equals the root of the exact variance (the division path),
+        /// also where `sqrt(W) / n` is within `2^-31` of an integer.
+        #[test]
+        fn root_equals_the_division_path(
+            n in prop_oneof![1u32..4, 1u32..5000, any::<u32>().prop_map(|n| n.max(1))],
+            mean in any::<i32>(),
+            offset in any::<u32>(),
+            s in prop_oneof![0u64..4, 0u64..1 << 20, 0u64..=1 << 31],
+            k in -2i8..3,
+        ) {
+            let sum = i64::from(mean) * i64::from(n) + i64::from(offset % n);
+            let Some(m) = near_square(n, sum, s, k) else { return Ok(()) };
+            let want = crate::q16::isqrt(m.variance_raw_from(crate::q16::div_euclid(m.sum, m.n)));
+            let got = m.std_raw_root();
+            prop_assert!(got.is_some(), "no root for n {} S {} s {} k {}", n, sum, s, k);
+            prop_assert_eq!(got.unwrap(), want, "n {} S {} s {} k {}", n, sum, s, k);
+        }
+    }
 
     #[test]
     fn count_saturates_instead_of_wrapping() {
