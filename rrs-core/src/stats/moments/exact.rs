@@ -117,11 +117,55 @@ impl<T: Fixed> ExactMoments<T> {
         if u128::from(s) * u128::from(self.n) < r * r { q - 1 } else { q }
     }
 
+    /// `floor(std) = floor(sqrt(W) / n)` in raw units from `W = n Q - S^2 = n^2 variance`
+    /// while `n Q < 2^128` (for `I32F32` rewards of magnitude up to about `10^3` at `10^6`
+    /// samples), from the `f64` root of `W` and an exact check (`s` is the result exactly when
+    /// `(s n)^2 <= W < ((s + 1) n)^2`): no division waits for the mean's. `None` beyond, or
+    /// when the estimate is off by more than one (possible only for a root above `2^50`): then
+    /// [`std_raw_float`] or the division path.
+    #[inline]
+    fn std_raw_root(&self) -> Option<u64> {
+        if self.sum_sq_hi != 0 {
+            return None;
+        }
+        let n = self.n;
+        let n_q = self.sum_sq.checked_mul(u128::from(n))?;
+        // n Q >= S^2 (Cauchy-Schwarz), so S^2 < 2^128 and |S| < 2^64.
+        let s = u64::try_from(self.sum.unsigned_abs()).ok()?;
+        let w = n_q.checked_sub(u128::from(s) * u128::from(s))?;
+        let e = (libm::sqrt(crate::wide::to_f64(w)) * (1.0 / n as f64)) as u64;
+        // sqrt(W) < 2^64: an s n at or above 2^64 is past the root.
+        let within = |s: u64| {
+            u64::try_from(u128::from(s) * u128::from(n))
+                .is_ok_and(|sn| u128::from(sn) * u128::from(sn) <= w)
+        };
+        if within(e) {
+            let up = e.checked_add(1)?;
+            if !within(up) {
+                Some(e)
+            } else if !within(up.checked_add(1)?) {
+                Some(up)
+            } else {
+                None
+            }
+        } else if e > 0 && within(e - 1) {
+            Some(e - 1)
+        } else {
+            None
+        }
+    }
+
     /// `floor(std)` in raw units given `(m, r)`: the root of
     /// [`variance_raw_from`](Self::variance_raw_from), or on hosts with a hardware square root
-    /// first [`std_raw_float`], which skips the wide division.
+    /// first [`std_raw_root`](Self::std_raw_root) or [`std_raw_float`], which skip the wide
+    /// division.
     #[inline]
     fn std_raw_from(&self, (m, r): (i128, i128)) -> u128 {
+        if cfg!(rrs_hard_sqrt)
+            && let Some(s) = self.std_raw_root()
+        {
+            return u128::from(s);
+        }
         if cfg!(rrs_hard_sqrt) && self.sum_sq_hi == 0 {
             let d = self.deviations((m, r));
             if let Some(s) = std_raw_float(self.n, d, r as u64) {
@@ -263,6 +307,47 @@ mod tests {
         let (q, s) = (d / u128::from(n), d % u128::from(n));
         let v = if s * u128::from(n) < u128::from(r) * u128::from(r) { q - 1 } else { q };
         v.isqrt() as u64
+    }
+
+    /// An `I32F32` state of `n` samples with sum `S` whose `W = n Q - S^2` lies within `n` of
+    /// `(s n)^2 + k n`: `sqrt(W) / n` within `2^-60` of an integer, where a float root is most
+    /// likely to floor wrong. `None` where `Q` would leave 128 bits or `W < 0`.
+    fn near_square(n: u64, sum: i64, s: u64, k: i8) -> Option<ExactMoments<fixed::types::I32F32>> {
+        let sn = u128::from(s) * u128::from(n);
+        let base = sn.checked_mul(sn)?.checked_add_signed(i128::from(k) * i128::from(n))?;
+        let q = base.checked_add(u128::from(sum.unsigned_abs()).pow(2))?.div_ceil(u128::from(n));
+        let real = q.checked_mul(u128::from(n))? >= u128::from(sum.unsigned_abs()).pow(2);
+        real.then_some(ExactMoments {
+            n,
+            sum: i128::from(sum),
+            sum_sq: q,
+            sum_sq_hi: 0,
+            _t: PhantomData,
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        /// The division-free root (where it answers) equals the root of the exact variance,
+        /// also where `sqrt(W) / n` is all but an integer; and it answers for every root below
+        /// `2^40` with `n Q < 2^128`.
+        #[test]
+        fn root_equals_the_division_path(
+            n in prop_oneof![1u64..4, 1u64..5000, 1u64..1 << 32, any::<u64>().prop_map(|n| n.max(1))],
+            mean in any::<i32>(),
+            offset in any::<u64>(),
+            s in prop_oneof![0u64..4, 0u64..1 << 20, 0u64..1 << 40, any::<u64>()],
+            k in -2i8..3,
+        ) {
+            let sum = i64::from(mean).checked_mul(n as i64).and_then(|m| m.checked_add((offset % n) as i64));
+            let Some(m) = sum.and_then(|sum| near_square(n, sum, s, k)) else { return Ok(()) };
+            let want = isqrt(m.variance_raw_from(crate::wide::sdiv_rem_euclid(m.sum, m.n)));
+            match m.std_raw_root() {
+                Some(got) => prop_assert_eq!(u128::from(got), want, "n {} S {} s {} k {}", n, m.sum, s, k),
+                None => prop_assert!(want >= 1 << 40 || m.sum_sq.checked_mul(u128::from(n)).is_none(), "no root: n {} S {} s {} k {}", n, m.sum, s, k),
+            }
+        }
     }
 
     proptest! {
