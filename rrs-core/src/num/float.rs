@@ -175,12 +175,62 @@ fn ln_1p_f32(e: f32) -> f32 {
     }
 }
 
+/// `ln(1 + e)` for `e = e^-|u|` in `[0, 1]`, in `f64`. With the `std` feature on hosts with
+/// hardware `f64` (as [`ln_1p_f32`]), `ln(w) + c / w` for `w = 1 + e` rounded and `c = e - (w -
+/// 1)` its exact rounding error (Fast2Sum, since `e <= 1`): `ln(1 + e) = ln(w) + ln(1 + c / w)`
+/// and `|c / w| <= 2^-53`, so the dropped term is below `2^-107`, and the result is within
+/// about one ulp (`ln` within one, the sum rounded once); `w = 1` gives `e` itself. glibc's
+/// `log1p` was a third of a windowed `f64` exact step, its `log` takes less than half as long.
+/// Otherwise libm's `log1p`, as in the firmware.
+#[inline]
+fn ln_1p_f64(e: f64) -> f64 {
+    use num_traits::Float;
+    if !cfg!(all(feature = "std", rrs_hard_f64)) {
+        Float::ln_1p(e)
+    } else {
+        let w = 1.0 + e;
+        let c = e - (w - 1.0);
+        Float::ln(w) + c / w
+    }
+}
+
 impl_float!(f32, u32, 127, 23, f32_const, ln_1p_f32);
-impl_float!(f64, u64, 1023, 52, f64_const, num_traits::Float::ln_1p);
+impl_float!(f64, u64, 1023, 52, f64_const, ln_1p_f64);
 
 #[cfg(test)]
 mod tests {
     use crate::num::Real;
+
+    /// `ln(1 + e)` in both float types against libm's `log1p` (musl's algorithm, independent
+    /// of glibc's `log` that the `std` path takes) over `[0, 1]`: every power of two and its
+    /// neighbours, where `1 + e` rounds, and a dense grid: within 2 ulp (libm's own error
+    /// included; measured at most 1).
+    #[test]
+    fn ln_1p_within_two_ulp_of_libm() {
+        let mut es: Vec<f64> = (0..=1074).map(|k| libm::ldexp(1.0, -k)).collect();
+        for k in 0..60 {
+            let p = libm::ldexp(1.0, -k);
+            es.extend([
+                p * (1.0 + f64::EPSILON),
+                p * (1.0 - f64::EPSILON / 2.0),
+                p * 1.5,
+                p * 1.25,
+            ]);
+        }
+        es.extend((0..200_000).map(|i| f64::from(i) / 200_000.0));
+        es.extend((1..100_000).map(|i| f64::from(i) * 1e-9 + 1e-12 * f64::from(i % 7)));
+        let mut worst = (0u64, 0u64);
+        for &e in es.iter().filter(|e| (0.0..=1.0).contains(*e)) {
+            let (got, want) = (super::ln_1p_f64(e), libm::log1p(e));
+            let d64 = (got.to_bits() as i64 - want.to_bits() as i64).unsigned_abs();
+            let e32 = e as f32;
+            let (got, want) = (super::ln_1p_f32(e32), libm::log1pf(e32));
+            let d32 = (got.to_bits() as i64 - want.to_bits() as i64).unsigned_abs();
+            assert!(d64 <= 2 && d32 <= 2, "e = {e:e}: f64 {d64} ulp, f32 {d32} ulp");
+            worst = (worst.0.max(d64), worst.1.max(d32));
+        }
+        std::println!("ln_1p worst: f64 {} ulp, f32 {} ulp", worst.0, worst.1);
+    }
 
     /// The former definition, by a saturating cast.
     fn split_by_cast<T: Real + num_traits::Float>(x: T) -> (u32, T) {
