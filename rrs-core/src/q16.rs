@@ -353,27 +353,30 @@ fn exp_neg(ua: u64) -> (u32, u32) {
 #[inline]
 fn sigmoid_neg(p: u32, k: u32) -> u32 {
     let e = p.checked_shr(k).unwrap_or(0);
-    let (q, r) = div_u64(u64::from(p) << 30, ONE + e);
-    q as u32 + u32::from(r != 0)
+    // p 2^30 = (p >> 2) 2^32 + (p << 30), p >> 2 < 2^30 < 2^30 + e: one 32-bit digit.
+    let (q, r) = div_digit(p >> 2, p << 30, ONE + e);
+    q + u32::from(r != 0)
 }
 
-/// `softplus(u) = -ln(sigmoid(-u))` for `u >= 0`, in units of `2^-38`, from the mantissa `t`
-/// and exponent `k` of `sigmoid(-u)`: normalized to `tau 2^-30 2^-j` with `tau` in
-/// `[2^29, 2^30]`, `-ln = j ln 2 + 2 atanh(z)`, `z = (1 - tau) / (1 + tau) = 2 / (1 + tau) - 1`.
-/// Non-increasing in the value of `t`: `z` falls as `tau` grows, the polynomial has positive
+/// `softplus(u) = -ln(sigmoid(-u))` for `u >= 0`, in units of `2^-38`, from `e^-u = p 2^-30
+/// 2^-k` (as [`exp_neg`] gives it). With `D = 2^30 + (p >> k)`, the divisor of
+/// [`sigmoid_neg`], the sigmoid is `t = p 2^30 / D` (mantissa, exponent `k`, unrounded),
+/// normalized to `tau 2^-30 2^-j` with `tau = c t` in `[2^29, 2^30]` (`c = 2` and `j = k + 1`
+/// where `2 p < D`); `-ln = j ln 2 + 2 atanh(z)` with `z = (1 - tau) / (1 + tau) = 2 D / (D + c
+/// p) - 1`: one division of exact integers, rounded down (before: two, `t` rounded, then `2 /
+/// (1 + tau)`; the second no longer waits for the first). Non-increasing in `t`, which is
+/// non-increasing in `u` (within a segment `p / D` grows with `p`, since the floor in `D`
+/// moves by one unit only when `p` gains `2^k`; across a seam of [`exp_neg`] both `e` and its
+/// floor `p >> k` are ordered): `z` falls as `tau` grows, the polynomial has positive
 /// coefficients, and the atanh part is capped at `ln 2` so that a smaller `j` never overtakes.
 #[inline]
-fn softplus_38(t: u32, k: u32) -> u64 {
-    let (tau, j) = normalize(t, k);
-    // 2^61 / (2^30 + tau) is in [2^30, 2^31 * 2/3]: a 32-bit quotient.
-    let (q, _) = div_u64(1 << 61, ONE + tau);
+fn softplus_38(p: u32, k: u32) -> u64 {
+    let d = ONE + p.checked_shr(k).unwrap_or(0);
+    // p <= 2^30 and D <= 2^31: c p < D + 2^30, so D + c p < 2^32; D >= c p, so z >= 0 and
+    // the quotient (at most 2^31 4/3) is one 32-bit digit: D 2^31 = (D >> 1) 2^32 + (D << 31).
+    let (cp, j) = if 2 * p < d { (2 * p, k + 1) } else { (p, k) };
+    let (q, _) = div_digit(d >> 1, d << 31, d + cp);
     neg_ln_38(q as u32 - ONE, j)
-}
-
-/// `(tau, j)` with `t 2^-k = tau 2^-j`, `tau` in `[2^29, 2^30]` (`t >= 2^28`).
-#[inline]
-const fn normalize(t: u32, k: u32) -> (u32, u32) {
-    if t < ONE / 2 { (t << 1, k + 1) } else { (t, k) }
 }
 
 /// `j ln 2 + min(2 atanh(z), ln 2)` in units of `2^-38`, for `z` in `[0, 1/3]` (`Q2.30`).
@@ -387,9 +390,9 @@ const fn neg_ln_38(z: u32, j: u32) -> u64 {
 /// `g(0) = ln 2 / 2` as the `u >= 0` path computes it (units of `2^-38`): the `u < 0` path is
 /// capped below it, so the two branches meet without a step back.
 const G0_38: u64 = {
-    // u = 0: p = P(1) = 2^30, t = 2^60 / 2^31 exactly.
-    let (tau, j) = normalize(ONE / 2, 0);
-    let sp = neg_ln_38(((1u64 << 61) / (ONE as u64 + tau as u64)) as u32 - ONE, j);
+    // u = 0: p = P(1) = 2^30, k = 0, so D = 2^31, c = 1 and z = 2^62 / (3 2^30) - 2^30, as
+    // `softplus_38(ONE, 0)` computes it (tested).
+    let sp = neg_ln_38(((1u64 << 62) / (3u64 << 30)) as u32 - ONE, 0);
     sp - (sp >> 1)
 };
 
@@ -431,7 +434,7 @@ fn f_alpha_q32(xu: u64, u: i64, inv: u64) -> u64 {
         scale(u64::from(g) << 8, inv, 38 + 2 * k)
     } else {
         // g = softplus - softplus t; t <= 1/2, so the difference only grows with softplus.
-        let sp = softplus_38(t, k);
+        let sp = softplus_38(p, k);
         let g = sp - mul_shr(t, sp, 30 + k);
         let f = scale(g, inv, 38);
         if ua >= 1 << 32 { f.min(xu) } else { f }
@@ -669,6 +672,27 @@ mod tests {
         let softplus = u.max(0.0) + e.ln_1p();
         let sigmoid = if u >= 0.0 { 1.0 / (1.0 + e) } else { e / (1.0 + e) };
         sigmoid * softplus / alpha
+    }
+
+    /// The constant `g(0)` is the `u >= 0` path's own value at `u = 0`, and `z` stays in
+    /// `[0, 1/3]` (`Q2.30`) for every mantissa and exponent `exp_neg` gives.
+    #[test]
+    fn softplus_pieces_in_range() {
+        let sp = softplus_38(ONE, 0);
+        assert_eq!(G0_38, sp - (sp >> 1));
+        for k in [0, 1, 2, 5, 29, 30, 31, 32, 40, 92] {
+            for p in (ONE / 2..=ONE).step_by(4099).chain([ONE / 2, ONE / 2 + 1, ONE - 1, ONE]) {
+                let d = ONE + p.checked_shr(k).unwrap_or(0);
+                let cp = if 2 * p < d { 2 * p } else { p };
+                let z = ((u64::from(d) << 31) / u64::from(d + cp)) as u32 - ONE;
+                assert!(z <= ONE / 3 + 1, "p {p} k {k}: z {z}");
+                // -ln t within 2^-26 of the f64 value (t = p 2^-k / D).
+                let t = f64::from(p) * (-f64::from(k)).exp2() / f64::from(d);
+                let want = -t.ln() * (1u64 << 38) as f64;
+                let got = softplus_38(p, k) as f64;
+                assert!((got - want).abs() < 4096.0, "p {p} k {k}: {got} vs {want}");
+            }
+        }
     }
 
     #[test]
