@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod convert;
+pub mod gather;
 pub mod options;
 pub mod persist;
 pub mod py_replay;

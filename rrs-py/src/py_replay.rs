@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
 use rrs_core::Real;
@@ -10,6 +10,7 @@ use rrs_core::fixed::types::{I16F16, I32F32};
 use serde::{Deserialize, Serialize};
 
 use crate::convert::{DType, in_place, read, to_reward, write, write_out};
+use crate::gather::shape_at;
 use crate::options::{Options, summary_dict};
 use crate::persist::Persistent;
 use crate::replay::Replay;
@@ -145,6 +146,28 @@ impl ReplayStats {
             }).map_err(PyValueError::new_err)?;
             write_out(py, &shaped, &input, out)
         })
+    }
+
+    /// `rewards[rows, cols]` shaped with the statistics and alpha now, as a new `(len, 1)`
+    /// array: a replay buffer's `(size, n_envs)` reward array read at a minibatch's indices
+    /// (1-D int64 arrays, negative ones from the end as in NumPy) and shaped in one call.
+    /// Equals `shape(rewards[rows, cols]).reshape(-1, 1)` bit for bit. float32 and float64
+    /// statistics, `rewards` of their dtype; changes nothing.
+    fn shape_at<'py>(
+        &self,
+        py: Python<'py>,
+        rewards: &Bound<'py, PyAny>,
+        rows: &Bound<'py, PyAny>,
+        cols: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        match &self.inner {
+            AnyReplay::F32(s) => Ok(shape_at(py, rewards, rows, cols, |v| s.shape(v))?.into_any()),
+            AnyReplay::F64(s) => Ok(shape_at(py, rewards, rows, cols, |v| s.shape(v))?.into_any()),
+            _ => Err(PyTypeError::new_err(format!(
+                "shape_at needs float32 or float64 statistics, not {} (use shape)",
+                self.inner.dtype().name()
+            ))),
+        }
     }
 
     /// count, mean, std (population), min and max of the rewards held, or None when empty.

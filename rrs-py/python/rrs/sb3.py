@@ -20,11 +20,14 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.type_aliases import ReplayBufferSamples
 from stable_baselines3.common.vec_env import VecNormalize
 
 from rrs._rrs import ReplayStats
 
 __all__ = ["RRSReplayBuffer"]
+
+_NORM_REWARD = "RRSReplayBuffer shapes raw rewards: use VecNormalize(norm_reward=False)"
 
 
 class RRSReplayBuffer(ReplayBuffer):
@@ -111,16 +114,50 @@ class RRSReplayBuffer(ReplayBuffer):
             return reward
         return np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
 
+    def _get_samples(  # type: ignore[override]
+        self, batch_inds: np.ndarray, env: Optional[VecNormalize] = None
+    ) -> ReplayBufferSamples:
+        """SB3's ``ReplayBuffer._get_samples`` (stable-baselines3 2.x), its lines unchanged
+        but one: the reward column, SB3's ``self._normalize_reward(self.rewards[batch_inds,
+        env_indices].reshape(-1, 1), env)``, comes from ``rrs_stats.shape_at``, which reads
+        the same rewards and shapes them in the same call (bit for bit what the gather and
+        the hook below give). Indices other than int64 arrays take SB3's gather and the hook."""
+        if env is not None and getattr(env, "norm_reward", False):
+            raise ValueError(_NORM_REWARD)
+        env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
+        if self.optimize_memory_usage:
+            next_obs = self._normalize_obs(
+                self.observations[(batch_inds + 1) % self.buffer_size, env_indices, :], env
+            )
+        else:
+            next_obs = self._normalize_obs(self.next_observations[batch_inds, env_indices, :], env)
+        try:
+            rewards = self.rrs_stats.shape_at(self.rewards, batch_inds, env_indices)
+        except TypeError:
+            rewards = self._normalize_reward(
+                self.rewards[batch_inds, env_indices].reshape(-1, 1), env
+            )
+        data = (
+            self._normalize_obs(self.observations[batch_inds, env_indices, :], env),
+            self.actions[batch_inds, env_indices, :],
+            next_obs,
+            # Only use dones that are not due to timeouts (SB3's comment)
+            (
+                self.dones[batch_inds, env_indices]
+                * (1 - self.timeouts[batch_inds, env_indices])
+            ).reshape(-1, 1),
+            rewards,
+        )
+        return ReplayBufferSamples(*tuple(map(self.to_torch, data)))
+
     def _normalize_reward(  # type: ignore[override]
         self, reward: np.ndarray, env: Optional[VecNormalize] = None
     ) -> np.ndarray:
-        """SB3's reward hook inside ``_get_samples``: the sampled raw rewards (float32,
-        ``(batch, 1)``, a fresh copy made by SB3's indexing) shaped in place with the
-        statistics now, just before SB3 turns them into a tensor."""
+        """SB3's reward hook: the sampled raw rewards (float32, ``(batch, 1)``, a fresh copy
+        made by SB3's indexing) shaped in place with the statistics now. ``_get_samples``
+        calls it only for indices that ``shape_at`` does not take."""
         if env is not None and getattr(env, "norm_reward", False):
-            raise ValueError(
-                "RRSReplayBuffer shapes raw rewards: use VecNormalize(norm_reward=False)"
-            )
+            raise ValueError(_NORM_REWARD)
         if not reward.flags.c_contiguous:  # not what SB3 passes: a new array, then
             return self.rrs_stats.shape(reward.ravel()).reshape(reward.shape)
         flat = reward.reshape(-1)  # a view of `reward`

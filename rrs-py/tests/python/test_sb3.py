@@ -21,6 +21,7 @@ else:
 
 import torch  # noqa: E402
 from stable_baselines3 import TD3  # noqa: E402
+from stable_baselines3.common.buffers import ReplayBuffer  # noqa: E402
 
 from rrs.sb3 import RRSReplayBuffer  # noqa: E402
 
@@ -43,14 +44,27 @@ class Recorder(gym.Wrapper):
 
 
 def check_samples(buf, seed, alpha):
-    """Shaped samples vs rrs-std's shaping of the raw samples (bit for bit) and vs NumPy."""
+    """RRSReplayBuffer's samples against SB3's own ``ReplayBuffer._get_samples`` on the same
+    buffer and random draws: every field equal bit for bit but the rewards, which equal
+    rrs-std's shaping of SB3's raw rewards (bit for bit) and the NumPy reference's; the same
+    through the fallback (int32 indices: SB3's gather, then the reward hook)."""
     rng = np.random.default_rng(seed)
     inds = rng.integers(0, buf.buffer_size if buf.full else buf.pos, 256)
     np.random.seed(seed)
     with mock.patch.object(buf, "_normalize_reward", lambda r, env=None: r):
-        raw = buf._get_samples(inds).rewards.numpy().ravel()  # SB3's own, unshaped
+        sb3_samples = ReplayBuffer._get_samples(buf, inds)  # SB3's own code, unshaped
     np.random.seed(seed)
-    shaped = buf._get_samples(inds).rewards.numpy().ravel()
+    ours = buf._get_samples(inds)
+    np.random.seed(seed)
+    fallback = buf._get_samples(inds.astype(np.int32))
+    for name in ("observations", "actions", "next_observations", "dones"):
+        assert torch.equal(getattr(ours, name), getattr(sb3_samples, name)), name
+        assert torch.equal(getattr(fallback, name), getattr(sb3_samples, name)), name
+    assert ours.rewards.shape == sb3_samples.rewards.shape == (256, 1)
+    assert ours.rewards.dtype == sb3_samples.rewards.dtype == torch.float32
+    assert torch.equal(fallback.rewards, ours.rewards)
+    raw = sb3_samples.rewards.numpy().ravel()
+    shaped = ours.rewards.numpy().ravel()
     np.testing.assert_array_equal(shaped, buf.rrs_stats.shape(raw))
     contents = buf.rewards[: buf.buffer_size if buf.full else buf.pos].ravel()
     want = ref.shape(raw, ref.stats(contents), alpha)
@@ -125,6 +139,23 @@ def test_cleanrl_style_buffer_with_two_envs_wraps():
     check_samples(buf, 3, 1.0)
     samples = buf.sample(32)
     assert samples.rewards.shape == (32, 1)
+
+
+def test_memory_optimized_buffer_wraps():
+    """optimize_memory_usage=True: SB3 reads next observations from the next row."""
+    space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    buf = RRSReplayBuffer(
+        300, space, space, "cpu", optimize_memory_usage=True, handle_timeout_termination=False,
+        alpha=0.5,
+    )
+    rng = np.random.default_rng(4)
+    for _ in range(450):
+        obs = rng.normal(size=(1, 2)).astype(np.float32)
+        buf.add(obs, obs, rng.normal(size=(1, 2)), rng.normal(1.0, 2.0, 1), np.array([False]),
+                [{}])
+    assert buf.full and buf.optimize_memory_usage
+    check_stats(buf)
+    check_samples(buf, 5, 0.5)
 
 
 def test_bad_reward_is_refused_before_storing():
