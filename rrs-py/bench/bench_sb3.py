@@ -8,16 +8,22 @@
      their memory placement alone (pages, cache sets) can make one a few percent faster than
      the other whatever the class;
    * the same memory: an RRSReplayBuffer whose arrays are the SB3 buffer's, so that only the
-     code path differs (what RRS adds: its reward hook); also with the hook removed, and with
-     the rational activation instead of the exact one (the default in floats).
-   Also what the hook's work costs alone (``ReplayStats.shape`` of 256 rewards, in place).
+     code path differs (what RRS adds: the reward column read and shaped by
+     ``ReplayStats.shape_at`` instead of SB3's gather); also with SB3's own code on the RRS
+     buffer (no shaping: the method's bias), with the rational activation instead of the exact
+     one (the default in floats), and the previous path (SB3's gather, then RRS's reward hook
+     shaping the column in place).
+   Also the reward column's own time, inside sample and alone.
 2. The statistics' update per ``add`` at 10^6 rewards: rrs-std's exact statistics under eviction
    (``ReplayStats.push`` of one reward, and as ``RRSReplayBuffer.add`` does it, with its check
    of SB3's reward argument) against the paper's method, recomputing mean, std, min
    and max over the buffer's 10^6 rewards (goal: at least 1000x faster).
 
 Each figure is the median (and the minimum) of short blocks that alternate the sides, so that
-a busy machine slows both alike; torch on one thread. Usage:
+a busy machine slows both alike; torch on one thread. The sampling is timed twice: in pairs
+(SB3 and one RRS side alternating, one pairing after the other) and with every side interleaved
+in each round (in a shuffled order), so that a state of the machine that lasts through one
+pairing (seconds) weighs on every side alike. Usage:
 
     python rrs-py/bench/bench_sb3.py [--size 1000000] [--rounds 150]
 """
@@ -66,66 +72,103 @@ def sharing(src, size, **options):
     return buf
 
 
-class Unhooked(RRSReplayBuffer):
-    """RRSReplayBuffer with SB3's reward hook (the identity) instead of RRS's."""
+class WithSB3Code(RRSReplayBuffer):
+    """RRSReplayBuffer sampling with SB3's own ``_get_samples`` and reward hook (the identity):
+    SB3's code path on this object, its memory and attributes."""
+
+    _get_samples = ReplayBuffer._get_samples
 
     def _normalize_reward(self, reward, env=None):
         return reward
 
 
-def unhooked(buf):
-    """`buf` (the same arrays and statistics) without RRS's reward hook."""
-    plain = object.__new__(Unhooked)
-    plain.__dict__ = buf.__dict__
-    return plain
+class WithHook(RRSReplayBuffer):
+    """RRSReplayBuffer sampling with SB3's ``_get_samples`` and RRS's reward hook (SB3's gather,
+    then the minibatch shaped in place): the path before ``shape_at``, and still the one taken
+    for indices that ``shape_at`` does not take."""
+
+    _get_samples = ReplayBuffer._get_samples
 
 
-def hook_inside(exact, rational, raw, rounds):
-    """The reward hook's own time inside sample(256) (perf_counter around it) and alone, on
-    a fresh (256, 1) copy of sampled rewards: exact and rational activation, and a hook that
-    does the Python part only (no call into rrs)."""
-    def python_only(self, reward, env=None):
-        if env is not None and getattr(env, "norm_reward", False):
-            raise ValueError
-        if not reward.flags.c_contiguous:
-            raise ValueError
-        reward.reshape(-1)
-        return reward
+def viewed(buf, cls):
+    """`buf` (the same arrays and statistics) as an instance of `cls`."""
+    other = object.__new__(cls)
+    other.__dict__ = buf.__dict__
+    return other
 
+
+class TimedStats:
+    """Forwards to `ReplayStats`, timing `shape_at` (perf_counter around the call)."""
+
+    def __init__(self, stats, times):
+        self.stats, self.times = stats, times
+
+    def shape_at(self, rewards, rows, cols):
+        start = time.perf_counter()
+        out = self.stats.shape_at(rewards, rows, cols)
+        self.times.append(time.perf_counter() - start)
+        return out
+
+
+def own_times(shared, rational, rounds):
+    """The reward column's own time (perf_counter around it, median) inside sample(256) and
+    alone (outside sample, 256 rows of the same arrays): ``shape_at`` with the exact and the
+    rational activation, the previous path's reward hook (on SB3's freshly gathered column),
+    and alone the SB3 gather ``rewards[rows, cols].reshape(-1, 1)`` that shape_at takes over."""
     times = []
 
-    def timed(fn):
-        def hook(self, reward, env=None):
-            start = time.perf_counter()
-            out = fn(self, reward, env)
-            times.append(time.perf_counter() - start)
-            return out
-        return hook
+    def timed_hook(self, reward, env=None):
+        start = time.perf_counter()
+        out = RRSReplayBuffer._normalize_reward(self, reward, env)
+        times.append(time.perf_counter() - start)
+        return out
 
-    column = raw.reshape(-1, 1)
-    cases = [("exact (the default)", exact, RRSReplayBuffer._normalize_reward),
-             ("rational", rational, RRSReplayBuffer._normalize_reward),
-             ("the hook's Python only", exact, python_only)]
-    inside, alone = {name: [] for name, _, _ in cases}, {name: [] for name, _, _ in cases}
-    try:
-        for r in range(rounds):
-            for name, buf, fn in cases:
-                RRSReplayBuffer._normalize_reward = timed(fn)
+    hooked = viewed(shared, type("TimedHook", (WithHook,), {"_normalize_reward": timed_hook}))
+    rewards = shared.rewards
+    rows = np.random.default_rng(1).integers(0, shared.buffer_size, 256)
+    cols = np.zeros(256, np.int64)
+
+    def timing(fn):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+
+    cases = [
+        ("shape_at, exact (the default)", shared,
+         lambda: shared.rrs_stats.shape_at(rewards, rows, cols)),
+        ("shape_at, rational", rational,
+         lambda: rational.rrs_stats.shape_at(rewards, rows, cols)),
+        ("the previous path's hook, after SB3's gather", hooked, None),
+        ("SB3's gather, which shape_at takes over", None,
+         lambda: rewards[rows, cols].reshape(-1, 1)),
+    ]
+    inside, alone = {c[0]: [] for c in cases}, {c[0]: [] for c in cases}
+    for r in range(rounds):
+        for name, buf, fn in cases:
+            if buf is not None:
+                stats = buf.rrs_stats
+                if buf is not hooked:
+                    buf.rrs_stats = TimedStats(stats, times)
                 np.random.seed(r)
                 times.clear()
-                for _ in range(20):
-                    buf.sample(256)
+                try:
+                    for _ in range(20):
+                        buf.sample(256)
+                finally:
+                    buf.rrs_stats = stats
                 inside[name].append(statistics.median(times))
-                times.clear()
-                for _ in range(20):
-                    buf._normalize_reward(column.copy())
-                alone[name].append(statistics.median(times))
-    finally:
-        RRSReplayBuffer._normalize_reward = cases[0][2]
-    print("  the hook's own time (median):")
+            times.clear()
+            for _ in range(20):
+                if fn is None:  # the hook on a fresh column, as SB3's gather leaves it
+                    hooked._normalize_reward(rewards[rows, cols].reshape(-1, 1))
+                else:
+                    timing(fn)
+            alone[name].append(statistics.median(times))
+    print("  the reward column's own time (median):")
     for name, _, _ in cases:
-        print(f"    {name:40s} inside sample {statistics.median(inside[name]) * 1e6:5.1f} us, "
-              f"alone {statistics.median(alone[name]) * 1e6:5.1f} us")
+        inner = f"{statistics.median(inside[name]) * 1e6:5.1f} us" if inside[name] else "    -   "
+        print(f"    {name:46s} inside sample {inner}, alone "
+              f"{statistics.median(alone[name]) * 1e6:5.1f} us")
 
 
 def per_call(fn, calls, seed):
@@ -148,6 +191,18 @@ def alternate(a, b, rounds, calls_a, calls_b=None):
     return (statistics.median(ta), min(ta)), (statistics.median(tb), min(tb))
 
 
+def interleaved(sides, rounds, calls):
+    """(median, min) per call of each side over `rounds` rounds, each running one block of
+    every side in a shuffled order (seeded): every side sees the same periods of the machine,
+    and none always follows the same other side. Each block draws its own indices."""
+    times = [[] for _ in sides]
+    order = np.random.default_rng(20261218)
+    for r in range(rounds):
+        for i in order.permutation(len(sides)):
+            times[i].append(per_call(sides[i], calls, len(sides) * r + int(i)))
+    return [(statistics.median(t), min(t)) for t in times]
+
+
 def row(name, base, ours, goal):
     print(f"  {name:44s} {base[0] * 1e6:8.1f} {ours[0] * 1e6:8.1f}   "
           f"{ours[0] / base[0]:6.3f} ({ours[1] / base[1]:.3f})  {goal}")
@@ -162,35 +217,35 @@ def main():
     sb3_buf = filled(ReplayBuffer, args.size, 0)
     rrs_buf = filled(RRSReplayBuffer, args.size, 0)
     shared = sharing(sb3_buf, args.size)
+    rational = sharing(sb3_buf, args.size, activation="rational")
     assert rrs_buf.rrs_stats == shared.rrs_stats
 
-    print(f"sample(256) at {args.size} transitions, median of {args.rounds} blocks of 20 calls "
-          "(ratio of minima in brackets)")
+    print(f"sample(256) at {args.size} transitions, in pairs: median of {args.rounds} blocks of "
+          "20 calls each side (ratio of minima in brackets)")
     print(f"  {'':44s} {'SB3 us':>8s} {'RRS us':>8s}   ratio")
     sample = lambda buf: lambda: buf.sample(256)  # noqa: E731
-    base, ours = alternate(sample(sb3_buf), sample(rrs_buf), args.rounds, 20)
-    row("separate buffers (own arrays each)", base, ours, "goal <= 1.05")
-    base, ours = alternate(sample(sb3_buf), sample(unhooked(rrs_buf)), args.rounds, 20)
-    row("  the same without the RRS hook (SB3's)", base, ours, "(memory placement, noise)")
-    base, ours = alternate(sample(sb3_buf), sample(shared), args.rounds, 20)
-    row("same memory (RRS buffer over SB3's arrays)", base, ours, "goal <= 1.05")
-    base, ours = alternate(sample(sb3_buf), sample(unhooked(shared)), args.rounds, 20)
-    row("  the same without the RRS hook (SB3's)", base, ours, "(the rest: glue, noise)")
-    rational = sharing(sb3_buf, args.size, activation="rational")
-    base, ours = alternate(sample(sb3_buf), sample(rational), args.rounds, 20)
-    row("  the same, activation='rational'", base, ours, "goal <= 1.05")
-    raw = sb3_buf.rewards[np.random.default_rng(1).integers(0, args.size, 256), 0]
-    batch = np.empty_like(raw)
+    pairings = [
+        ("separate buffers (own arrays each)", rrs_buf, "goal <= 1.05"),
+        ("  the same with SB3's code (no shaping)", viewed(rrs_buf, WithSB3Code),
+         "(memory placement, noise)"),
+        ("same memory (RRS buffer over SB3's arrays)", shared, "goal <= 1.05"),
+        ("  the same with SB3's code (no shaping)", viewed(shared, WithSB3Code),
+         "(the method's own bias)"),
+        ("  the same, activation='rational'", rational, "goal <= 1.05"),
+        ("  the previous path: SB3's gather, RRS hook", viewed(shared, WithHook),
+         "(before shape_at)"),
+    ]
+    for name, buf, goal in pairings:
+        base, ours = alternate(sample(sb3_buf), sample(buf), args.rounds, 20)
+        row(name, base, ours, goal)
+    print(f"the same, all {len(pairings) + 1} sides interleaved in each of {args.rounds} rounds "
+          "(shuffled order; ratio of minima in brackets)")
+    base, *sides = interleaved([sample(sb3_buf)] + [sample(b) for _, b, _ in pairings],
+                               args.rounds, 20)
+    for (name, _, goal), ours in zip(pairings, sides):
+        row(name, base, ours, goal)
+    own_times(shared, rational, args.rounds)
     stats = rrs_buf.rrs_stats
-
-    def in_place():  # the hook's work: 256 sampled rewards shaped in place
-        batch[:] = raw
-        stats.shape(batch, out=batch)
-
-    hook, _ = alternate(in_place, lambda: None, args.rounds, 200)
-    print(f"  the hook's shaping alone, outside sample (256 in place): {hook[0] * 1e6:.1f} us "
-          f"= {hook[0] / base[0]:.1%} of SB3's sample")
-    hook_inside(shared, rational, raw, args.rounds)
 
     rewards = rrs_buf.rewards[: args.size]
     one = np.array([0.5], dtype=np.float32)

@@ -27,14 +27,11 @@ pub fn indices<'py>(
             .map_err(|_| PyTypeError::new_err(format!("{name} must be a 1-D int64 numpy.ndarray")))
     };
     let (r, c) = (one(rows, "rows")?, one(cols, "cols")?);
-    if r.len()? != c.len()? {
-        return Err(PyValueError::new_err(format!(
-            "rows has {} indices, cols {}",
-            r.len()?,
-            c.len()?
-        )));
+    let (n_r, n_c) = (r.as_array().len(), c.as_array().len());
+    if n_r != n_c {
+        return Err(PyValueError::new_err(format!("rows has {n_r} indices, cols {n_c}")));
     }
-    if r.len()? == 0 {
+    if n_r == 0 {
         return Err(PyValueError::new_err("rows and cols are empty"));
     }
     Ok((r, c))

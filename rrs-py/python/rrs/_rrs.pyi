@@ -126,6 +126,13 @@ class ReplayStats:
         """Sampled rewards shaped with the statistics now; changes nothing. With ``out`` (a
         writeable 1-D array of the rewards' dtype and length, ``rewards`` itself for in
         place) the results go there and ``out`` is returned."""
+    def shape_at(
+        self, rewards: FloatArray, rows: npt.NDArray[np.int64], cols: npt.NDArray[np.int64]
+    ) -> FloatArray:
+        """``rewards[rows, cols]`` shaped with the statistics now, as a new ``(len, 1)``
+        array: a replay buffer's ``(size, n_envs)`` reward array (of the statistics' dtype,
+        float32 or float64) read at a minibatch's indices (1-D int64 arrays) and shaped in one
+        call; bit for bit ``shape(rewards[rows, cols]).reshape(-1, 1)``."""
     def summary(self) -> Optional[Summary]:
         """count, mean, std (ddof 0), min, max of the rewards held; None when empty."""
     def values(self) -> FloatArray:
