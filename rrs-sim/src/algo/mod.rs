@@ -321,3 +321,75 @@ pub(crate) fn backward_macs(sizes: &[usize], with_input_grad: bool) -> usize {
     let first = sizes[0] * sizes[1];
     fwd + fwd - if with_input_grad { 0 } else { first }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Agent, AlgoName, Hyper};
+    use serde_json::{Value, json};
+
+    /// `agent` as JSON, its random stream replaced by a small one (a `serde_json::Value` holds
+    /// no 128-bit integer; the check does not read the stream).
+    fn to_json(agent: &Agent, variant: &str) -> Value {
+        let mut v: Value = serde_json::from_str(&serde_json::to_string(agent).unwrap()).unwrap();
+        v[variant]["rng"] = json!({ "state": 1, "increment": 3 });
+        v
+    }
+
+    /// `Agent::check` names the part of a loaded learner that does not fit its run: each
+    /// network and optimizer of each learner, replaced in its serialized form by the one of a
+    /// learner of other widths, is the error of that part, by the name its message gives it.
+    #[test]
+    fn check_names_the_part_of_a_learner_that_does_not_fit() {
+        let hyper = Hyper { hidden: vec![4], ..Hyper::defaults(AlgoName::Td3) };
+        let other = Hyper { hidden: vec![3], ..hyper.clone() };
+        let (od, ad) = (5, 2);
+        // A field and the name the message gives it; of an array field, the second element.
+        let parts = [
+            ("actor", "actor: "),
+            ("actor_opt", "actor: "),
+            ("actor_target", "actor target: "),
+            ("critic", "critic: "),
+            ("critic_opt", "critic: "),
+            ("critic_target", "critic target: "),
+            ("critics", "critic: "),
+            ("critic_opts", "critic: "),
+            ("critic_targets", "critic target: "),
+            ("alpha_opt", "temperature: "),
+        ];
+        for (algo, variant) in
+            [(AlgoName::Td3, "Td3"), (AlgoName::Sac, "Sac"), (AlgoName::Ddpg, "Ddpg")]
+        {
+            let fresh = Agent::new(algo, &hyper, od, ad, 1);
+            let own = to_json(&fresh, variant);
+            let back: Agent = serde_json::from_value(own.clone()).unwrap();
+            back.check(algo, &hyper, od, ad).unwrap();
+            let wrong = to_json(&Agent::new(algo, &other, od, ad, 2), variant);
+            let mut checked = 0;
+            for (field, name) in parts {
+                if own[variant].get(field).is_none() {
+                    continue;
+                }
+                // SAC's temperature has one parameter at any width: the actor's optimizer.
+                let w = &wrong[variant][if field == "alpha_opt" { "actor_opt" } else { field }];
+                let mut edited = own.clone();
+                if w.is_array() {
+                    edited[variant][field][1] = w[1].clone();
+                } else {
+                    edited[variant][field] = w.clone();
+                }
+                let agent: Agent = serde_json::from_value(edited).unwrap();
+                let e = agent.check(algo, &hyper, od, ad).unwrap_err();
+                assert!(e.starts_with(name), "{algo} with another {field}: {e}");
+                checked += 1;
+            }
+            assert_eq!(checked, 6, "{algo}: parts checked");
+            let e = fresh.check(algo, &hyper, od + 1, ad).unwrap_err();
+            assert_eq!(e, "a learner of 5 observations and 2 actions, not 6 and 2");
+            let e = fresh.check(algo, &other, od, ad).unwrap_err();
+            assert_eq!(e, "a learner of other hyperparameters than the run's");
+            let another = if algo == AlgoName::Sac { AlgoName::Td3 } else { AlgoName::Sac };
+            let e = fresh.check(another, &hyper, od, ad).unwrap_err();
+            assert_eq!(e, format!("a learner of another algorithm than {another}"));
+        }
+    }
+}
