@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::steps::{CriticBuffers, PolicyBuffers, critic_step, deterministic_policy_step};
 use super::{
-    Hyper, UpdateStats, add_exploration_noise, backward_macs, check_learner, check_net, concat,
+    ActorParts, Hyper, UpdateStats, add_exploration_noise, backward_macs, check_learner, concat,
 };
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
@@ -52,13 +52,10 @@ impl Ddpg {
     /// # Errors
     /// A message naming the part that does not fit.
     pub fn check(&self, hyper: &Hyper, obs_dim: usize, act_dim: usize) -> Result<(), String> {
-        check_learner(&self.hyper, (self.obs_dim, self.act_dim), hyper, obs_dim, act_dim)?;
-        let actor = hyper.layer_sizes(obs_dim, act_dim);
-        let critic = hyper.layer_sizes(obs_dim + act_dim, 1);
-        check_net("actor", &self.actor, Some(&self.actor_opt), &actor, Output::Tanh)?;
-        check_net("actor target", &self.actor_target, None, &actor, Output::Tanh)?;
-        check_net("critic", &self.critic, Some(&self.critic_opt), &critic, Output::Identity)?;
-        check_net("critic target", &self.critic_target, None, &critic, Output::Identity)
+        let actor = ActorParts::deterministic(&self.actor, &self.actor_opt, &self.actor_target);
+        let critic = (&self.critic, &self.critic_target, &self.critic_opt);
+        let own_dims = (self.obs_dim, self.act_dim);
+        check_learner(&self.hyper, own_dims, hyper, (obs_dim, act_dim), actor, [critic])
     }
 
     /// A fresh learner; networks initialised from `rng`, which then seeds the learner's noise.

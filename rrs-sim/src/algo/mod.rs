@@ -13,6 +13,8 @@ use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
+use crate::nn::{Adam, Mlp, Output};
+
 pub mod ddpg;
 pub mod sac;
 mod steps;
@@ -251,14 +253,50 @@ impl Agent {
     }
 }
 
-/// The part of [`Agent::check`] that every learner shares: its hyperparameters and dimensions.
-pub(crate) fn check_learner(
+/// The actor of a loaded learner, as [`check_learner`] checks it.
+pub(crate) struct ActorParts<'a> {
+    net: &'a Mlp,
+    opt: &'a Adam,
+    target: Option<&'a Mlp>,
+    /// Outputs per action coordinate.
+    outputs_per_action: usize,
+    output: Output,
+}
+
+impl<'a> ActorParts<'a> {
+    /// A deterministic tanh policy, its optimizer and its target network (TD3, DDPG).
+    pub(crate) fn deterministic(net: &'a Mlp, opt: &'a Adam, target: &'a Mlp) -> Self {
+        let output = Output::Tanh;
+        Self { net, opt, target: Some(target), outputs_per_action: 1, output }
+    }
+
+    /// A Gaussian policy's network (a mean and a log standard deviation per action coordinate,
+    /// no activation) and its optimizer, without a target network (SAC).
+    pub(crate) fn gaussian(net: &'a Mlp, opt: &'a Adam) -> Self {
+        let output = Output::Identity;
+        Self { net, opt, target: None, outputs_per_action: 2, output }
+    }
+}
+
+/// A critic of a loaded learner: the network, its target network and its optimizer.
+pub(crate) type CriticParts<'a> = (&'a Mlp, &'a Mlp, &'a Adam);
+
+/// The part of [`Agent::check`] that every learner shares, in this order: its hyperparameters
+/// (`own`) and dimensions (`own_dims`) against the run's, then the actor and its target
+/// network, then each critic and its target network, every network against the layer widths
+/// of `hyper`, every optimizer against its network.
+///
+/// # Errors
+/// A message naming the first part that does not fit.
+pub(crate) fn check_learner<'a>(
     own: &Hyper,
     own_dims: (usize, usize),
     hyper: &Hyper,
-    obs_dim: usize,
-    act_dim: usize,
+    (obs_dim, act_dim): (usize, usize),
+    actor: ActorParts<'_>,
+    critics: impl IntoIterator<Item = CriticParts<'a>>,
 ) -> Result<(), String> {
+    use Output;
     if own != hyper {
         return Err("a learner of other hyperparameters than the run's".into());
     }
@@ -268,16 +306,26 @@ pub(crate) fn check_learner(
             own_dims.0, own_dims.1
         ));
     }
+    let actor_sizes = hyper.layer_sizes(obs_dim, actor.outputs_per_action * act_dim);
+    let critic_sizes = hyper.layer_sizes(obs_dim + act_dim, 1);
+    check_net("actor", actor.net, Some(actor.opt), &actor_sizes, actor.output)?;
+    if let Some(target) = actor.target {
+        check_net("actor target", target, None, &actor_sizes, actor.output)?;
+    }
+    for (net, target, opt) in critics {
+        check_net("critic", net, Some(opt), &critic_sizes, Output::Identity)?;
+        check_net("critic target", target, None, &critic_sizes, Output::Identity)?;
+    }
     Ok(())
 }
 
 /// Checks one network of a loaded learner, and its optimizer when it has one.
-pub(crate) fn check_net(
+fn check_net(
     what: &str,
-    net: &crate::nn::Mlp,
-    opt: Option<&crate::nn::Adam>,
+    net: &Mlp,
+    opt: Option<&Adam>,
     sizes: &[usize],
-    output: crate::nn::Output,
+    output: Output,
 ) -> Result<(), String> {
     net.check(sizes, output).map_err(|e| format!("{what}: {e}"))?;
     opt.map_or(Ok(()), |o| o.check(net.params.len())).map_err(|e| format!("{what}: {e}"))

@@ -14,7 +14,7 @@ use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
 use super::steps::{CriticBuffers, critic_step};
-use super::{Hyper, UpdateStats, backward_macs, check_learner, check_net, concat};
+use super::{ActorParts, Hyper, UpdateStats, backward_macs, check_learner, concat};
 use crate::nn::{Adam, Cache, Mlp, Output, soft_update};
 
 /// Bounds of the policy's log standard deviation (as Stable-Baselines3 and the SAC code).
@@ -124,16 +124,11 @@ impl Sac {
     /// # Errors
     /// A message naming the part that does not fit.
     pub fn check(&self, hyper: &Hyper, obs_dim: usize, act_dim: usize) -> Result<(), String> {
-        check_learner(&self.hyper, (self.obs_dim, self.act_dim), hyper, obs_dim, act_dim)?;
-        let actor = hyper.layer_sizes(obs_dim, 2 * act_dim);
-        let critic = hyper.layer_sizes(obs_dim + act_dim, 1);
-        check_net("actor", &self.actor, Some(&self.actor_opt), &actor, Output::Identity)?;
-        for i in 0..2 {
-            let (net, target, opt) =
-                (&self.critics[i], &self.critic_targets[i], &self.critic_opts[i]);
-            check_net("critic", net, Some(opt), &critic, Output::Identity)?;
-            check_net("critic target", target, None, &critic, Output::Identity)?;
-        }
+        let actor = ActorParts::gaussian(&self.actor, &self.actor_opt);
+        let critics = (self.critics.iter().zip(&self.critic_targets).zip(&self.critic_opts))
+            .map(|((net, target), opt)| (net, target, opt));
+        let own_dims = (self.obs_dim, self.act_dim);
+        check_learner(&self.hyper, own_dims, hyper, (obs_dim, act_dim), actor, critics)?;
         self.alpha_opt.check(1).map_err(|e| format!("temperature: {e}"))
     }
 
