@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use rrs_sim::train::{Summary, TrainState, files};
+use rrs_sim::train::files;
 use rrs_std::checkpoint;
+
+mod common;
 
 /// Kills at least this many.
 const KILLS: usize = 100;
@@ -103,47 +105,18 @@ fn sigkill(child: &mut Child) {
     child.wait().unwrap();
 }
 
-/// metrics.csv with the timing columns (`wall_s`, `eval_s`) emptied, checking that every row
-/// is complete and the steps strictly increase.
+/// [`common::curve`], checking too that the file ends with a whole line.
 fn curve(dir: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(dir.join(files::METRICS_CSV)).unwrap();
     assert!(text.ends_with('\n'));
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let timing: Vec<usize> =
-        ["wall_s", "eval_s"].iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
-    let mut previous = None;
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| {
-            let mut cells: Vec<&str> = l.split(',').collect();
-            assert_eq!(cells.len(), header.len(), "{l}");
-            if i > 0 {
-                let step: u64 = cells[0].parse().unwrap();
-                assert!(previous.is_none_or(|p| step > p), "row of step {step} after {previous:?}");
-                previous = Some(step);
-            }
-            for &t in &timing {
-                cells[t] = "";
-            }
-            cells.join(",")
-        })
-        .collect()
+    common::curve(dir)
 }
 
-/// summary.toml with the timing figures zeroed.
-fn summary(dir: &Path) -> Summary {
-    let text = std::fs::read_to_string(dir.join(files::SUMMARY)).unwrap();
-    let mut s: Summary = toml::from_str(&text).unwrap();
-    (s.wall_s, s.learn_steps_per_s, s.gflops_per_s) = (0.0, 0.0, 0.0);
-    s
-}
-
-/// The learner, the replay buffer and the arm of the final checkpoint, as bytes.
+/// The learner, the replay buffer and the arm of the final checkpoint, and where the run
+/// stands (step, episode, random stream, recent returns), as bytes.
 fn learner_bytes(dir: &Path) -> Vec<u8> {
-    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
-    let mut bytes = checkpoint::to_bytes(&st.agent).unwrap();
-    bytes.extend(checkpoint::to_bytes(&st.buffer).unwrap());
-    bytes.extend(checkpoint::to_bytes(&st.arm).unwrap());
+    let st = common::checkpoint_state(dir);
+    let mut bytes = common::learner_bytes(&st);
     bytes.extend(checkpoint::to_bytes(&(st.step, st.episode, st.rng, st.recent)).unwrap());
     bytes
 }
@@ -232,7 +205,7 @@ fn sigkill_at_random_instants_and_during_checkpoints_changes_nothing() {
     let (a, b) = (curve(&whole), curve(&dir));
     assert_eq!(a.len(), 2 + 2500 / 250, "header, step 0 and every 250 steps");
     assert_eq!(a, b, "the metrics differ");
-    assert_eq!(summary(&whole), summary(&dir), "the summaries differ");
+    assert_eq!(common::summary(&whole), common::summary(&dir), "the summaries differ");
     assert!(learner_bytes(&whole) == learner_bytes(&dir), "the final states differ");
     // No temporary file and no lock is left behind.
     let left: Vec<String> = std::fs::read_dir(&dir)

@@ -14,8 +14,10 @@ use std::process::Command;
 
 use rrs_sim::TaskName;
 use rrs_sim::algo::AlgoName;
-use rrs_sim::train::{self, Outcome, RunOptions, Shaping, Summary, TrainConfig, TrainState, files};
-use rrs_std::checkpoint;
+use rrs_sim::train::{self, Outcome, RunOptions, Shaping, TrainConfig, files};
+
+mod common;
+use common::{checkpoint_state, curve, learner_bytes, summary};
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("rrs-sim-disk-{}-{name}", std::process::id()));
@@ -112,49 +114,9 @@ fn fill(dir: &Path, room: u64) -> PathBuf {
     path
 }
 
-/// metrics.csv without the timing columns; every row complete, the steps strictly increasing.
-fn curve(dir: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(dir.join(files::METRICS_CSV)).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let timing: Vec<usize> =
-        ["wall_s", "eval_s"].iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
-    let mut previous = None;
-    text.lines()
-        .enumerate()
-        .map(|(i, l)| {
-            let mut cells: Vec<&str> = l.split(',').collect();
-            assert_eq!(cells.len(), header.len(), "{l}");
-            if i > 0 {
-                let step: u64 = cells[0].parse().unwrap();
-                assert!(previous.is_none_or(|p| step > p), "row of step {step} after {previous:?}");
-                previous = Some(step);
-            }
-            for &t in &timing {
-                cells[t] = "";
-            }
-            cells.join(",")
-        })
-        .collect()
-}
-
-fn summary(dir: &Path) -> Summary {
-    let text = std::fs::read_to_string(dir.join(files::SUMMARY)).unwrap();
-    let mut s: Summary = toml::from_str(&text).unwrap();
-    (s.wall_s, s.learn_steps_per_s, s.gflops_per_s) = (0.0, 0.0, 0.0);
-    s
-}
-
-fn final_state(dir: &Path) -> Vec<u8> {
-    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
-    let mut bytes = checkpoint::to_bytes(&st.agent).unwrap();
-    bytes.extend(checkpoint::to_bytes(&st.buffer).unwrap());
-    bytes.extend(checkpoint::to_bytes(&st.arm).unwrap());
-    bytes
-}
-
 /// The checkpoint in `dir` loads and passes resume's check; its step.
 fn loadable(dir: &Path) -> u64 {
-    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
+    let st = checkpoint_state(dir);
     st.check(11, 3).unwrap();
     st.step
 }
@@ -165,7 +127,8 @@ fn resume_matches(dir: &Path, whole: &Path) {
     assert!(matches!(out, Outcome::Finished(_)));
     assert_eq!(curve(dir), curve(whole), "metrics after the fault");
     assert_eq!(summary(dir), summary(whole), "summary after the fault");
-    assert!(final_state(dir) == final_state(whole), "final state after the fault");
+    let learner = |d| learner_bytes(&checkpoint_state(d));
+    assert!(learner(dir) == learner(whole), "final state after the fault");
 }
 
 /// The uninterrupted run, and a copy of the same run stopped with a checkpoint at step 300 or

@@ -7,8 +7,10 @@ use std::process::Command;
 
 use rrs_sim::TaskName;
 use rrs_sim::algo::AlgoName;
-use rrs_sim::train::{self, Outcome, RunOptions, Shaping, TrainConfig, TrainState, files};
-use rrs_std::checkpoint;
+use rrs_sim::train::{self, Outcome, RunOptions, Shaping, TrainConfig, files};
+
+mod common;
+use common::checkpoint_state;
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("rrs-sim-train-{}-{name}", std::process::id()));
@@ -56,13 +58,9 @@ fn curve(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// The learner and the replay buffer of the final checkpoint, as bytes.
+/// The learner, the replay buffer and the arm of the final checkpoint, as bytes.
 fn learner_bytes(dir: &Path) -> Vec<u8> {
-    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
-    let mut bytes = checkpoint::to_bytes(&st.agent).unwrap();
-    bytes.extend(checkpoint::to_bytes(&st.buffer).unwrap());
-    bytes.extend(checkpoint::to_bytes(&st.arm).unwrap());
-    bytes
+    common::learner_bytes(&checkpoint_state(dir))
 }
 
 const VARIANTS: [Shaping; 10] = [
@@ -288,7 +286,7 @@ fn ctrl_c_stops_at_the_end_of_the_episode_with_a_checkpoint() {
     assert!(sent.success());
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "exit status after Ctrl-C");
-    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
+    let st = checkpoint_state(&dir);
     assert!(st.step > 0 && st.step < 1_000_000, "checkpoint at step {}", st.step);
     assert!(!dir.join(files::SUMMARY).exists());
     let _ = std::fs::remove_dir_all(dir);
@@ -325,7 +323,7 @@ fn sigterm_twice_is_one_clean_stop_and_a_second_writer_is_refused() {
     }
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "exit status after two SIGTERMs");
-    let st: TrainState = checkpoint::load(dir.join(files::CHECKPOINT)).unwrap();
+    let st = checkpoint_state(&dir);
     assert!(st.step > 0 && st.step < 1_000_000, "checkpoint at step {}", st.step);
     // The lock went with its writer.
     assert!(!dir.join("run.lock").exists());
