@@ -9,20 +9,18 @@
 //! pushes, samples and shapes with finite results) and saves to the same bytes it loads from.
 
 use rrs_core::Statistics;
-use rrs_std::checkpoint::{self, HEADER_LEN};
+use rrs_std::checkpoint;
 use rrs_std::{Batch, BatchShaper, ReplayBuffer, ReplayStats, RewardNoise};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+#[path = "header.rs"]
+mod header;
+
 /// Runs one input; panics when the property is broken.
 pub fn run(data: &[u8]) {
     each_type(data);
-    if data.len() >= HEADER_LEN {
-        let mut fixed = data.to_vec();
-        let payload_len = (data.len() - HEADER_LEN) as u64;
-        fixed[12..20].copy_from_slice(&payload_len.to_le_bytes());
-        let crc = crc32fast::hash(&data[HEADER_LEN..]);
-        fixed[20..24].copy_from_slice(&crc.to_le_bytes());
+    if let Some(fixed) = header::with_payload_header(data) {
         each_type(&fixed);
     }
 }
