@@ -2,28 +2,17 @@
 //! (`fuzz/entries/capi.rs`): every seed, and every crash fuzzing found (`fuzz/regressions/`),
 //! stays a test of `cargo test`. See fuzz/README.md.
 
-use std::path::{Path, PathBuf};
-
 #[path = "../../fuzz/entries/capi.rs"]
 mod capi_entry;
+#[path = "../../fuzz/replay.rs"]
+#[allow(dead_code)] // Each replay test uses part of it.
+mod replay;
 
-fn fuzz_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz")
-}
+use replay::{Corpus, replay, seed_dir};
 
 #[test]
 fn capi_corpus_and_regressions_replay() {
-    let mut files = Vec::new();
-    for dir in ["corpus", "regressions"] {
-        let Ok(entries) = std::fs::read_dir(fuzz_dir().join(dir).join("capi")) else { continue };
-        files.extend(entries.map(|e| e.unwrap().path()).filter(|p| p.is_file()));
-    }
-    files.sort();
-    assert!(files.len() >= 3, "fuzz/corpus/capi: seeds missing");
-    for file in files {
-        eprintln!("replaying {}", file.display());
-        capi_entry::run(&std::fs::read(&file).unwrap());
-    }
+    replay("capi", Corpus::All, capi_entry::run);
 }
 
 /// Writes the seeds: `RRS_FUZZ_WRITE_SEEDS=1 cargo test -p rrs-capi --test fuzz_corpus --
@@ -33,11 +22,7 @@ fn capi_corpus_and_regressions_replay() {
 #[ignore = "writes fuzz/corpus/capi"]
 fn write_capi_seeds() {
     use rrs_capi::*;
-    if std::env::var_os("RRS_FUZZ_WRITE_SEEDS").is_none() {
-        return;
-    }
-    let dir = fuzz_dir().join("corpus/capi");
-    std::fs::create_dir_all(&dir).unwrap();
+    let Some(dir) = seed_dir("capi") else { return };
     // init: scale max, adaptive, window 3, default activation, alpha 1, [0.5, 1], eps default.
     let config = [0u8, 1, 0, 3, 0, 2, 1, 2, 0];
     let call = |op: u8, reward: u32, args: &[u8]| {

@@ -2,10 +2,11 @@
 //! `summary.toml`, sweep plans, rollout state and action files), replayed on stable through the
 //! fuzz targets' own entry functions (`fuzz/entries/`): every seed, and every input fuzzing
 //! found a fault with (`fuzz/regressions/`), stays a test of `cargo test`. See fuzz/README.md.
-use std::path::{Path, PathBuf};
-
 #[path = "../../fuzz/entries/plan.rs"]
 mod plan_entry;
+#[path = "../../fuzz/replay.rs"]
+#[allow(dead_code)] // Each replay test uses part of it.
+mod replay;
 #[path = "../../fuzz/entries/rollout.rs"]
 mod rollout_entry;
 #[path = "../../fuzz/entries/sim_checkpoint.rs"]
@@ -13,36 +14,11 @@ mod sim_checkpoint_entry;
 #[path = "../../fuzz/entries/sim_config.rs"]
 mod sim_config_entry;
 
-fn fuzz_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz")
-}
-
-/// The seeds and regressions of `target`, sorted.
-fn inputs(target: &str) -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    for dir in ["corpus", "regressions"] {
-        let Ok(entries) = std::fs::read_dir(fuzz_dir().join(dir).join(target)) else { continue };
-        files.extend(entries.map(|e| e.unwrap().path()).filter(|p| {
-            p.is_file()
-                && (dir == "regressions"
-                    || p.file_name().unwrap().to_string_lossy().starts_with("seed-"))
-        }));
-    }
-    files.sort();
-    assert!(files.len() >= 3, "fuzz/corpus/{target}: seeds missing");
-    files
-}
-
-fn replay(target: &str, run: fn(&[u8])) {
-    for file in inputs(target) {
-        eprintln!("replaying {}", file.display());
-        run(&std::fs::read(&file).unwrap());
-    }
-}
+use replay::{Corpus, inputs, replay, seed_dir};
 
 #[test]
 fn sim_checkpoint_corpus_and_regressions_replay() {
-    replay("sim_checkpoint", sim_checkpoint_entry::run);
+    replay("sim_checkpoint", Corpus::Seeds, sim_checkpoint_entry::run);
 }
 
 /// The run checkpoints among the seeds are real ones: they load and pass resume's check, so
@@ -51,7 +27,7 @@ fn sim_checkpoint_corpus_and_regressions_replay() {
 fn the_checkpoint_seeds_pass_the_check() {
     use rrs_sim::train::TrainState;
     let mut n = 0;
-    for file in inputs("sim_checkpoint") {
+    for file in inputs("sim_checkpoint", Corpus::Seeds) {
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
         if !name.starts_with("seed-") || name.starts_with("seed-config-") {
             continue;
@@ -66,17 +42,17 @@ fn the_checkpoint_seeds_pass_the_check() {
 
 #[test]
 fn sim_config_corpus_and_regressions_replay() {
-    replay("sim_config", sim_config_entry::run);
+    replay("sim_config", Corpus::Seeds, sim_config_entry::run);
 }
 
 #[test]
 fn plan_corpus_and_regressions_replay() {
-    replay("plan", plan_entry::run);
+    replay("plan", Corpus::Seeds, plan_entry::run);
 }
 
 #[test]
 fn rollout_corpus_and_regressions_replay() {
-    replay("rollout", rollout_entry::run);
+    replay("rollout", Corpus::Seeds, rollout_entry::run);
 }
 
 /// Writes the seeds that come from runs rather than from the repository's files: checkpoints
@@ -89,11 +65,7 @@ fn write_seeds() {
     use rrs_sim::algo::AlgoName;
     use rrs_sim::train::{self, RunOptions, Shaping, TrainConfig, files};
     use rrs_sim::{TaskName, make};
-    if std::env::var_os("RRS_FUZZ_WRITE_SEEDS").is_none() {
-        return;
-    }
-    let dir = fuzz_dir().join("corpus/sim_checkpoint");
-    std::fs::create_dir_all(&dir).unwrap();
+    let Some(dir) = seed_dir("sim_checkpoint") else { return };
     let runs = [
         (TaskName::Hopper, AlgoName::Td3, Shaping::RrsAuto, 0.01),
         (TaskName::Hopper, AlgoName::Sac, Shaping::RrsAutoFrozen, 0.0),
@@ -120,8 +92,7 @@ fn write_seeds() {
         let _ = std::fs::remove_dir_all(&run);
     }
 
-    let dir = fuzz_dir().join("corpus/rollout");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = seed_dir("rollout").unwrap();
     let join = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",");
     for (ti, task) in TaskName::ALL.into_iter().enumerate() {
         let mut env = make(task).unwrap();

@@ -2,41 +2,24 @@
 //! through the fuzz targets' own entry functions (`fuzz/entries/`): every seed, and every
 //! crash fuzzing found (`fuzz/regressions/`), stays a test of `cargo test`. See fuzz/README.md.
 
-use std::path::{Path, PathBuf};
-
 #[path = "../../fuzz/entries/checkpoint.rs"]
 mod checkpoint_entry;
 #[path = "../../fuzz/entries/cli.rs"]
 mod cli_entry;
+#[path = "../../fuzz/replay.rs"]
+#[allow(dead_code)] // Each replay test uses part of it.
+mod replay;
 
-/// The seeds and regressions of `target`, sorted.
-fn inputs(target: &str) -> Vec<PathBuf> {
-    let fuzz = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz");
-    let mut files = Vec::new();
-    for dir in ["corpus", "regressions"] {
-        let Ok(entries) = std::fs::read_dir(fuzz.join(dir).join(target)) else { continue };
-        files.extend(entries.map(|e| e.unwrap().path()).filter(|p| p.is_file()));
-    }
-    files.sort();
-    assert!(files.len() >= 3, "fuzz/corpus/{target}: seeds missing");
-    files
-}
-
-fn replay(target: &str, run: fn(&[u8])) {
-    for file in inputs(target) {
-        eprintln!("replaying {}", file.display());
-        run(&std::fs::read(&file).unwrap());
-    }
-}
+use replay::{Corpus, replay, seed_dir};
 
 #[test]
 fn cli_corpus_and_regressions_replay() {
-    replay("cli", cli_entry::run);
+    replay("cli", Corpus::All, cli_entry::run);
 }
 
 #[test]
 fn checkpoint_corpus_and_regressions_replay() {
-    replay("checkpoint", checkpoint_entry::run);
+    replay("checkpoint", Corpus::All, checkpoint_entry::run);
 }
 
 /// Writes the checkpoint seeds, real checkpoints of each type the target loads:
@@ -46,11 +29,7 @@ fn checkpoint_corpus_and_regressions_replay() {
 fn write_checkpoint_seeds() {
     use rrs_core::{Activation, Scale, Statistics};
     use rrs_std::{BatchShaper, ReplayBuffer, ReplayStats, RewardNoise, Variant, checkpoint};
-    if std::env::var_os("RRS_FUZZ_WRITE_SEEDS").is_none() {
-        return;
-    }
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fuzz/corpus/checkpoint");
-    std::fs::create_dir_all(&dir).unwrap();
+    let Some(dir) = seed_dir("checkpoint") else { return };
     let write = |name: &str, bytes: Vec<u8>| std::fs::write(dir.join(name), bytes).unwrap();
     let buffer = |capacity, pushes| {
         let mut b = ReplayBuffer::new(capacity, 2, 1, 7).unwrap();
