@@ -14,7 +14,7 @@ fn tmp(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(d.join("bin")).unwrap();
     // A cluster without accounting, unless a test says otherwise.
-    fake(&d, "sacctmgr", NO_ACCOUNTING.replace("sacct:", "sacctmgr:").as_str());
+    fake(&d, &[("sacctmgr", &NO_ACCOUNTING.replace("sacct:", "sacctmgr:"))]);
     d
 }
 
@@ -22,12 +22,33 @@ fn text(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
-/// A stand-in program `name` in `d/bin`.
-fn fake(d: &Path, name: &str, body: &str) {
-    let p = d.join("bin").join(name);
-    std::fs::write(&p, format!("#!/bin/bash\n{body}\n")).unwrap();
-    assert!(Command::new("chmod").arg("755").arg(&p).status().unwrap().success());
+/// The stand-in programs `scripts` in `d/bin`: each a name and the body of its bash script.
+fn fake(d: &Path, scripts: &[(&str, &str)]) {
+    for (name, body) in scripts {
+        let p = d.join("bin").join(name);
+        std::fs::write(&p, format!("#!/bin/bash\n{body}\n")).unwrap();
+        assert!(Command::new("chmod").arg("755").arg(&p).status().unwrap().success());
+    }
 }
+
+/// A stand-in sbatch that keeps the script it is given as `submitted.sbatch` in the test's
+/// folder (the parent of the stand-ins' `bin`) and answers job 99.
+const SBATCH: (&str, &str) =
+    ("sbatch", "cp \"${@: -1}\" \"$(dirname \"$0\")/../submitted.sbatch\"\necho 99");
+
+/// A stand-in sbatch that keeps each script as `submitted-N.sbatch` in the test's folder and
+/// answers job 100 + N (N counted in the folder's file `n`).
+const COUNTING_SBATCH: (&str, &str) = (
+    "sbatch",
+    "d=\"$(dirname \"$0\")/..\"\n\
+     n=$(cat \"$d/n\" 2>/dev/null || echo 0)\n\
+     echo $((n + 1)) > \"$d/n\"\n\
+     cp \"${@: -1}\" \"$d/submitted-$n.sbatch\"\n\
+     echo $((100 + n))",
+);
+
+/// A stand-in sacct of a cluster without accounting.
+const NO_SACCT: (&str, &str) = ("sacct", NO_ACCOUNTING);
 
 /// `rrs-sim sweep ARGS` with the stand-ins first on PATH, on a "cluster" whose /tmp is shared
 /// (the test folders are under the target folder, which may itself be under /tmp).
@@ -76,11 +97,6 @@ fn line_of<'a>(status: &'a str, id: &str) -> &'a str {
     status.lines().find(|l| l.contains(id)).unwrap_or_else(|| panic!("no line of {id}:\n{status}"))
 }
 
-/// A stand-in sbatch that keeps the script it is given and answers job 99.
-fn fake_sbatch(d: &Path) {
-    fake(d, "sbatch", &format!("cp \"${{@: -1}}\" {:?}\necho 99", d.join("submitted.sbatch")));
-}
-
 const NO_ACCOUNTING: &str = "echo 'sacct: error: Slurm accounting storage is disabled' >&2; exit 1";
 
 #[test]
@@ -88,13 +104,9 @@ fn an_outage_is_reported_and_stops_a_resubmission() {
     let d = tmp("outage");
     let (plan, _) = prepared(&d);
     let out = d.join("out");
-    fake(&d, "sacct", NO_ACCOUNTING);
-    fake(
-        &d,
-        "squeue",
-        "echo 'squeue: error: slurm_load_jobs error: Unable to contact slurm controller (connect failure)' >&2; exit 1",
-    );
-    fake_sbatch(&d);
+    let squeue = "echo 'squeue: error: slurm_load_jobs error: Unable to contact slurm controller \
+                  (connect failure)' >&2; exit 1";
+    fake(&d, &[NO_SACCT, ("squeue", squeue), SBATCH]);
     let st = sweep(&d, &["--status", out.to_str().unwrap()]);
     assert!(st.status.success(), "{}", text(&st));
     let s = text(&st);
@@ -116,12 +128,9 @@ fn accounting_states_steps_attempts_and_errors_are_shown() {
     let d = tmp("sacct");
     let (plan, ids) = prepared(&d);
     let out = d.join("out");
-    fake(
-        &d,
-        "sacct",
-        "printf '7_0|TIMEOUT|0:0\\n7_1|OUT_OF_MEMORY|0:125\\n7_2|NODE_FAIL|0:0\\n7_3|FAILED|127:0\\n'",
-    );
-    fake_sbatch(&d);
+    let sacct = "printf '7_0|TIMEOUT|0:0\\n7_1|OUT_OF_MEMORY|0:125\\n\
+                 7_2|NODE_FAIL|0:0\\n7_3|FAILED|127:0\\n'";
+    fake(&d, &[("sacct", sacct), SBATCH]);
     // Run 0 got to step 500 in two attempts, the second one's log ending in an error.
     let r0 = out.join("runs").join(&ids[0]);
     std::fs::write(r0.join("config.bin"), "").unwrap();
@@ -164,9 +173,7 @@ fn queued_runs_are_not_submitted_twice_and_lost_ones_are_told() {
     let d = tmp("squeue");
     let (plan, ids) = prepared(&d);
     let out = d.join("out");
-    fake(&d, "sacct", NO_ACCOUNTING);
-    fake(&d, "squeue", "printf '7_0|RUNNING\\n7_1|PENDING\\n'");
-    fake_sbatch(&d);
+    fake(&d, &[NO_SACCT, ("squeue", "printf '7_0|RUNNING\\n7_1|PENDING\\n'"), SBATCH]);
     // Run 2 was killed with its task (SIGKILL, out of memory): its lock names a process that
     // has exited, on this host.
     let r2 = out.join("runs").join(&ids[2]);
@@ -212,32 +219,14 @@ fn queued_runs_are_not_submitted_twice_and_lost_ones_are_told() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// A stand-in sbatch that keeps each script as `submitted-N.sbatch` and answers job 100 + N.
-fn counting_sbatch(d: &Path) {
-    let n = d.join("n");
-    fake(
-        d,
-        "sbatch",
-        &format!(
-            "n=$(cat {n:?} 2>/dev/null || echo 0)\necho $((n + 1)) > {n:?}\n\
-             cp \"${{@: -1}}\" {:?}/submitted-$n.sbatch\necho $((100 + n))",
-            d.display().to_string()
-        ),
-    );
-}
-
 #[test]
 fn plans_above_max_array_size_are_split_and_the_binary_is_staged() {
     let d = tmp("split");
     let (plan, ids) = prepared(&d);
     let out = d.join("out");
     std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
-    fake(
-        &d,
-        "scontrol",
-        "printf 'Configuration data as of today\\nMaxArraySize            = 3\\n'",
-    );
-    counting_sbatch(&d);
+    let scontrol = "printf 'Configuration data as of today\\nMaxArraySize            = 3\\n'";
+    fake(&d, &[("scontrol", scontrol), COUNTING_SBATCH]);
     let o = sweep(
         &d,
         &[plan.to_str().unwrap(), "--out", out.to_str().unwrap(), "--sbatch-arg=--account=rl"],
@@ -290,8 +279,7 @@ fn max_submit_dry_run_and_tmp() {
     let (plan, ids) = prepared(&d);
     let out = d.join("out");
     std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
-    fake(&d, "scontrol", "exit 1");
-    fake_sbatch(&d);
+    fake(&d, &[("scontrol", "exit 1"), SBATCH]);
     let capped = d.join("capped.toml");
     let original = std::fs::read_to_string(&plan).unwrap();
     std::fs::write(&capped, original.replace("[grid]", "[slurm]\nmax-submit = 3\n[grid]")).unwrap();
@@ -334,8 +322,7 @@ fn memory_from_the_task_and_overrides_make_one_array_per_resources() {
         stand_in.display().to_string()
     );
     std::fs::write(&plan, &body).unwrap();
-    fake(&d, "scontrol", "printf 'MaxArraySize = 1001\\n'");
-    counting_sbatch(&d);
+    fake(&d, &[("scontrol", "printf 'MaxArraySize = 1001\\n'"), COUNTING_SBATCH]);
     let out = d.join("out");
     let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
@@ -406,17 +393,16 @@ fn the_users_max_submit_jobs_caps_a_submission() {
     let (plan, ids) = prepared(&d);
     let out = d.join("out");
     std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
-    fake(&d, "scontrol", "printf 'MaxArraySize = 1001\\nMaxJobCount = 10000\\n'");
+    let scontrol = "printf 'MaxArraySize = 1001\\nMaxJobCount = 10000\\n'";
     // Two associations, limits 5 and 3; only for user tester.
+    let sacctmgr = "[[ \" $* \" == *' user=tester '* && \" $* \" == *' format=MaxSubmitJobs '* ]] \
+                    || exit 1\nprintf '5\\n\\n3\\n'";
+    // One of tester's jobs is queued already (the user's jobs, array tasks one a line).
+    let squeue = "[[ \" $* \" == *' -u tester '* ]] || exit 1\necho 41_0";
     fake(
         &d,
-        "sacctmgr",
-        "[[ \" $* \" == *' user=tester '* && \" $* \" == *' format=MaxSubmitJobs '* ]] || exit 1\n\
-         printf '5\\n\\n3\\n'",
+        &[("scontrol", scontrol), ("sacctmgr", sacctmgr), ("squeue", squeue), COUNTING_SBATCH],
     );
-    // One of tester's jobs is queued already (the user's jobs, array tasks one a line).
-    fake(&d, "squeue", "[[ \" $* \" == *' -u tester '* ]] || exit 1\necho 41_0");
-    counting_sbatch(&d);
     let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
     let t = text(&o);
@@ -438,11 +424,8 @@ fn the_users_max_submit_jobs_caps_a_submission() {
     assert!(text(&o).contains("submitting 1 of 4 runs (the plan's max-submit)"), "{}", text(&o));
     // At the limit: nothing is submitted, and the output says why.
     std::fs::remove_file(out.join("slurm/jobs.tsv")).unwrap();
-    fake(
-        &d,
-        "squeue",
-        "[[ \" $* \" == *' -u tester '* ]] || exit 1\nprintf '41_0\\n41_1\\n41_2\\n'",
-    );
+    let squeue = "[[ \" $* \" == *' -u tester '* ]] || exit 1\nprintf '41_0\\n41_1\\n41_2\\n'";
+    fake(&d, &[("squeue", squeue)]);
     let before = std::fs::read_to_string(d.join("n")).unwrap();
     let o = sweep(&d, &[plan.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
@@ -458,7 +441,7 @@ fn status_shows_the_hosts_and_mixed_cpus_of_a_runs_attempts() {
     let d = tmp("hosts");
     let (_, ids) = prepared(&d);
     let out = d.join("out");
-    fake(&d, "sacct", "printf '7_0|RUNNING|0:0\\n7_1|PENDING|0:0\\n'");
+    fake(&d, &[("sacct", "printf '7_0|RUNNING|0:0\\n7_1|PENDING|0:0\\n'")]);
     let r0 = out.join("runs").join(&ids[0]);
     std::fs::write(
         r0.join("attempts.tsv"),
