@@ -3,7 +3,7 @@
 mod common;
 
 use common::exact::{ExactSums, ExactValue, ExactWindow};
-use common::{edge_values, streams, tolerance};
+use common::{draws, edge_values, streams, tolerance};
 use proptest::prelude::*;
 use rrs_core::fixed::types::{I16F16, I32F32};
 use rrs_core::stats::moments::Moments;
@@ -298,7 +298,7 @@ fn statistics_match_exact_contents_on_adversarial_streams() {
 #[test]
 fn large_float_window_matches_exact_contents() {
     const N: usize = 16384;
-    let mut draws = streams::Draws::new(5);
+    let mut draws = draws::Draws::new(5);
     let mut w = Box::new(WindowStats::<f32, N>::new());
     let mut exact = ExactWindow::new(N);
     let mut xs: Vec<f32> = Vec::new();
@@ -326,7 +326,7 @@ fn large_float_window_matches_exact_contents() {
 /// reported a std of 0 until its next rebuild near step 3000; the true value is about 0.29.
 #[test]
 fn float_window_after_a_large_outlier_leaves() {
-    let mut draws = streams::Draws::new(1);
+    let mut draws = draws::Draws::new(1);
     let mut w = WindowStats::<f32, 1000>::new();
     let mut exact = ExactWindow::new(1000);
     let mut xs = Vec::new();
@@ -478,7 +478,7 @@ fn float_statistics_refuse_rewards_that_would_overflow() {
     // statistics that match the exact ones of the accepted rewards, or refused and changes
     // nothing.
     fn huge<T: Real + ExactValue>(top: f64) -> (usize, usize) {
-        let mut draws = streams::Draws::new(17);
+        let mut draws = draws::Draws::new(17);
         let mut s = RunningStats::<T>::new();
         let mut exact = ExactSums::default();
         let mut accepted: Vec<T> = Vec::new();

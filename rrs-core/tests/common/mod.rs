@@ -1,6 +1,7 @@
 //! The f64 reference the tests compare against, and the tolerance table.
 #![allow(dead_code)]
 
+pub mod draws;
 pub mod exact;
 pub mod reference;
 pub mod streams;

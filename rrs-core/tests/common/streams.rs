@@ -1,32 +1,7 @@
 //! Adversarial reward streams for the statistics: spikes far above the spread, constant runs,
 //! regime shifts and values near the type's limits, all from a fixed seed.
 
-/// A seeded generator (SplitMix64): uniform draws in `[0, 1)`.
-pub struct Draws(u64);
-
-impl Draws {
-    pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9e37_79b9_7f4a_7c15)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Approximately normal (sum of four uniforms, scaled to unit variance).
-    pub fn normal(&mut self) -> f64 {
-        let s: f64 = (0..4).map(|_| self.uniform()).sum();
-        (s - 2.0) * 3f64.sqrt()
-    }
-}
+use super::draws::Draws;
 
 /// A named stream of `len` rewards, for a window of `n` (the stream's events are placed
 /// relative to it) and a type whose largest safe magnitude is `limit`.

@@ -1,38 +1,15 @@
 //! Independent references for the long-stream tests: exact integer statistics of values on a
 //! grid of `2^-GRID` and an `f64` shaper written from the algorithm's description
-//! (docs/algorithm.md §2-§7), sharing no code with rrs-core.
+//! (docs/algorithm.md §2-§7), sharing no code with the rrs-core library (the seeded draws are
+//! its tests' own).
 #![allow(dead_code)]
 
 use std::collections::VecDeque;
 
-/// A seeded generator (SplitMix64).
-pub struct Draws(u64);
-
-impl Draws {
-    pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x9e37_79b9_7f4a_7c15)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A symmetric draw of unit variance (triangular: the sum of two uniforms from one draw).
-    pub fn spread(&mut self) -> f64 {
-        let z = self.next_u64();
-        let (a, b) = ((z >> 32) as f64, (z & 0xffff_ffff) as f64);
-        ((a + b) / 4_294_967_296.0 - 1.0) * 6f64.sqrt()
-    }
-}
+// The seeded inputs come from rrs-core's tests (test code, no part of the library).
+#[path = "../../../rrs-core/tests/common/draws.rs"]
+mod draws;
+pub use draws::Draws;
 
 /// Exact count, sum and sum of squares of integers `k` (values `k 2^-grid`).
 #[derive(Clone, Copy, Debug, Default)]
