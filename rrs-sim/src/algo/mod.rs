@@ -13,6 +13,8 @@ use rand_pcg::Pcg64;
 use rrs_std::Batch;
 use serde::{Deserialize, Serialize};
 
+use crate::nn::{Adam, Mlp, Output};
+
 pub mod ddpg;
 pub mod sac;
 mod steps;
@@ -251,14 +253,50 @@ impl Agent {
     }
 }
 
-/// The part of [`Agent::check`] that every learner shares: its hyperparameters and dimensions.
-pub(crate) fn check_learner(
+/// The actor of a loaded learner, as [`check_learner`] checks it.
+pub(crate) struct ActorParts<'a> {
+    net: &'a Mlp,
+    opt: &'a Adam,
+    target: Option<&'a Mlp>,
+    /// Outputs per action coordinate.
+    outputs_per_action: usize,
+    output: Output,
+}
+
+impl<'a> ActorParts<'a> {
+    /// A deterministic tanh policy, its optimizer and its target network (TD3, DDPG).
+    pub(crate) fn deterministic(net: &'a Mlp, opt: &'a Adam, target: &'a Mlp) -> Self {
+        let output = Output::Tanh;
+        Self { net, opt, target: Some(target), outputs_per_action: 1, output }
+    }
+
+    /// A Gaussian policy's network (a mean and a log standard deviation per action coordinate,
+    /// no activation) and its optimizer, without a target network (SAC).
+    pub(crate) fn gaussian(net: &'a Mlp, opt: &'a Adam) -> Self {
+        let output = Output::Identity;
+        Self { net, opt, target: None, outputs_per_action: 2, output }
+    }
+}
+
+/// A critic of a loaded learner: the network, its target network and its optimizer.
+pub(crate) type CriticParts<'a> = (&'a Mlp, &'a Mlp, &'a Adam);
+
+/// The part of [`Agent::check`] that every learner shares, in this order: its hyperparameters
+/// (`own`) and dimensions (`own_dims`) against the run's, then the actor and its target
+/// network, then each critic and its target network, every network against the layer widths
+/// of `hyper`, every optimizer against its network.
+///
+/// # Errors
+/// A message naming the first part that does not fit.
+pub(crate) fn check_learner<'a>(
     own: &Hyper,
     own_dims: (usize, usize),
     hyper: &Hyper,
-    obs_dim: usize,
-    act_dim: usize,
+    (obs_dim, act_dim): (usize, usize),
+    actor: ActorParts<'_>,
+    critics: impl IntoIterator<Item = CriticParts<'a>>,
 ) -> Result<(), String> {
+    use Output;
     if own != hyper {
         return Err("a learner of other hyperparameters than the run's".into());
     }
@@ -268,16 +306,26 @@ pub(crate) fn check_learner(
             own_dims.0, own_dims.1
         ));
     }
+    let actor_sizes = hyper.layer_sizes(obs_dim, actor.outputs_per_action * act_dim);
+    let critic_sizes = hyper.layer_sizes(obs_dim + act_dim, 1);
+    check_net("actor", actor.net, Some(actor.opt), &actor_sizes, actor.output)?;
+    if let Some(target) = actor.target {
+        check_net("actor target", target, None, &actor_sizes, actor.output)?;
+    }
+    for (net, target, opt) in critics {
+        check_net("critic", net, Some(opt), &critic_sizes, Output::Identity)?;
+        check_net("critic target", target, None, &critic_sizes, Output::Identity)?;
+    }
     Ok(())
 }
 
 /// Checks one network of a loaded learner, and its optimizer when it has one.
-pub(crate) fn check_net(
+fn check_net(
     what: &str,
-    net: &crate::nn::Mlp,
-    opt: Option<&crate::nn::Adam>,
+    net: &Mlp,
+    opt: Option<&Adam>,
     sizes: &[usize],
-    output: crate::nn::Output,
+    output: Output,
 ) -> Result<(), String> {
     net.check(sizes, output).map_err(|e| format!("{what}: {e}"))?;
     opt.map_or(Ok(()), |o| o.check(net.params.len())).map_err(|e| format!("{what}: {e}"))
@@ -320,4 +368,76 @@ pub(crate) fn backward_macs(sizes: &[usize], with_input_grad: bool) -> usize {
     let fwd: usize = sizes.windows(2).map(|w| w[0] * w[1]).sum();
     let first = sizes[0] * sizes[1];
     fwd + fwd - if with_input_grad { 0 } else { first }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Agent, AlgoName, Hyper};
+    use serde_json::{Value, json};
+
+    /// `agent` as JSON, its random stream replaced by a small one (a `serde_json::Value` holds
+    /// no 128-bit integer; the check does not read the stream).
+    fn to_json(agent: &Agent, variant: &str) -> Value {
+        let mut v: Value = serde_json::from_str(&serde_json::to_string(agent).unwrap()).unwrap();
+        v[variant]["rng"] = json!({ "state": 1, "increment": 3 });
+        v
+    }
+
+    /// `Agent::check` names the part of a loaded learner that does not fit its run: each
+    /// network and optimizer of each learner, replaced in its serialized form by the one of a
+    /// learner of other widths, is the error of that part, by the name its message gives it.
+    #[test]
+    fn check_names_the_part_of_a_learner_that_does_not_fit() {
+        let hyper = Hyper { hidden: vec![4], ..Hyper::defaults(AlgoName::Td3) };
+        let other = Hyper { hidden: vec![3], ..hyper.clone() };
+        let (od, ad) = (5, 2);
+        // A field and the name the message gives it; of an array field, the second element.
+        let parts = [
+            ("actor", "actor: "),
+            ("actor_opt", "actor: "),
+            ("actor_target", "actor target: "),
+            ("critic", "critic: "),
+            ("critic_opt", "critic: "),
+            ("critic_target", "critic target: "),
+            ("critics", "critic: "),
+            ("critic_opts", "critic: "),
+            ("critic_targets", "critic target: "),
+            ("alpha_opt", "temperature: "),
+        ];
+        for (algo, variant) in
+            [(AlgoName::Td3, "Td3"), (AlgoName::Sac, "Sac"), (AlgoName::Ddpg, "Ddpg")]
+        {
+            let fresh = Agent::new(algo, &hyper, od, ad, 1);
+            let own = to_json(&fresh, variant);
+            let back: Agent = serde_json::from_value(own.clone()).unwrap();
+            back.check(algo, &hyper, od, ad).unwrap();
+            let wrong = to_json(&Agent::new(algo, &other, od, ad, 2), variant);
+            let mut checked = 0;
+            for (field, name) in parts {
+                if own[variant].get(field).is_none() {
+                    continue;
+                }
+                // SAC's temperature has one parameter at any width: the actor's optimizer.
+                let w = &wrong[variant][if field == "alpha_opt" { "actor_opt" } else { field }];
+                let mut edited = own.clone();
+                if w.is_array() {
+                    edited[variant][field][1] = w[1].clone();
+                } else {
+                    edited[variant][field] = w.clone();
+                }
+                let agent: Agent = serde_json::from_value(edited).unwrap();
+                let e = agent.check(algo, &hyper, od, ad).unwrap_err();
+                assert!(e.starts_with(name), "{algo} with another {field}: {e}");
+                checked += 1;
+            }
+            assert_eq!(checked, 6, "{algo}: parts checked");
+            let e = fresh.check(algo, &hyper, od + 1, ad).unwrap_err();
+            assert_eq!(e, "a learner of 5 observations and 2 actions, not 6 and 2");
+            let e = fresh.check(algo, &other, od, ad).unwrap_err();
+            assert_eq!(e, "a learner of other hyperparameters than the run's");
+            let another = if algo == AlgoName::Sac { AlgoName::Td3 } else { AlgoName::Sac };
+            let e = fresh.check(another, &hyper, od, ad).unwrap_err();
+            assert_eq!(e, format!("a learner of another algorithm than {another}"));
+        }
+    }
 }
