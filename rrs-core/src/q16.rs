@@ -376,7 +376,7 @@ fn softplus_38(p: u32, k: u32) -> u64 {
     // the quotient (at most 2^31 4/3) is one 32-bit digit: D 2^31 = (D >> 1) 2^32 + (D << 31).
     let (cp, j) = if 2 * p < d { (2 * p, k + 1) } else { (p, k) };
     let (q, _) = div_digit(d >> 1, d << 31, d + cp);
-    neg_ln_38(q as u32 - ONE, j)
+    neg_ln_38(q - ONE, j)
 }
 
 /// `j ln 2 + min(2 atanh(z), ln 2)` in units of `2^-38`, for `z` in `[0, 1/3]` (`Q2.30`).

@@ -259,7 +259,7 @@ mod tests {
         let fits = sum.unsigned_abs() <= u64::from(n) << 31
             && q <= n128 << 62
             && q * n128 >= u128::from(sum.unsigned_abs()).pow(2);
-        fits.then(|| ExactMoments32 { n, sum, sum_sq_lo: q as u64, sum_sq_hi: (q >> 64) as u32 })
+        fits.then_some(ExactMoments32 { n, sum, sum_sq_lo: q as u64, sum_sq_hi: (q >> 64) as u32 })
     }
 
     proptest! {
