@@ -100,6 +100,7 @@ fn main() {
     one::<f32, WindowStats<f32, 1024>>("window1024 f32 exact", Activation::Exact, reps);
     one::<f32, WindowStats<f32, 1024>>("window1024 f32 rational", Activation::Rational, reps);
     one::<f64, WindowStats<f64, 1024>>("window1024 f64 exact", Activation::Exact, reps);
+    one::<f64, WindowStats<f64, 1024>>("window1024 f64 rational", Activation::Rational, reps);
     one::<I16F16, WindowStats<I16F16, 1024>>("window1024 I16F16", Activation::Rational, reps);
     one::<I32F32, WindowStats<I32F32, 1024>>("window1024 I32F32", Activation::Rational, reps);
     stats::<f32, RunningStats<f32>>("stats running f32", reps);

@@ -80,11 +80,25 @@ fn exp_neg_float<W: Real>(a: W) -> (W, u32) {
     (if w == W::ONE { W::ONE } else { p }, k)
 }
 
-/// `T` with `sigmoid(-a) = T 2^-k`, `T` in `[1/3, 1]`, from `e^-a = p 2^-k`: `p / (1 + p 2^-k)`
-/// evaluated as `1 / (1 / p + 2^-k)`, every step monotone in `p`.
+/// For `|u| = a`: `(q, k)` with `e^a = q 2^k`, `q = 2 P(frac(a log2 e))` in `[1, 2]`: the
+/// reciprocal of [`exp_neg_float`]'s mantissa (`1 / p = 2^frac = 2 P(frac)`, since `P(w) =
+/// 2^(w - 1)`) from the same polynomial, without a division. Non-decreasing in `a` within a
+/// segment (`P` has non-negative coefficients) and meeting at the seams: `q 2^k` ends at `P(1)
+/// 2^(k + 1) = 2^(k + 1)` (capped there) and the next segment starts at `2 P(0) 2^(k + 1)`, the
+/// same.
 #[inline]
-fn sigmoid_neg_float<W: Real>(p: W, k: u32) -> W {
-    W::ONE.sat_div(W::ONE.sat_div(p).sat_add(W::ONE.mul_exp2_neg(k)))
+fn exp_pos_float<W: Real>(a: W) -> (W, u32) {
+    let (k, f) = a.sat_mul(W::LOG2_E).split_floor();
+    let q = horner_pos(&EXP2_POS, f).min(W::ONE);
+    (q.sat_add(q), k)
+}
+
+/// `T` with `sigmoid(-a) = T 2^-k`, `T` in `[1/3, 1]`, from `e^a = q 2^k`: `p / (1 + p 2^-k)` for
+/// `p = 1 / q`, evaluated as `1 / (q + 2^-k)`: one division (before: two, `1 / p` first), every
+/// step monotone in `q`.
+#[inline]
+fn sigmoid_neg_float<W: Real>(q: W, k: u32) -> W {
+    W::ONE.sat_div(q.sat_add(W::ONE.mul_exp2_neg(k)))
 }
 
 /// `softplus(u) = -ln(sigmoid(-u)) = -ln(T 2^-k)` for `u >= 0` (floats): `T` normalized to
@@ -109,14 +123,19 @@ fn softplus_float<W: Real>(big_t: W, k: u32) -> W {
 /// softplus(u)`, monotone exactly; `f32` `u - (u e - ln(1 + e)) / (1 + e)` with the monotone
 /// `e`, which keeps `u` exact (the monotone form would round `softplus ~ u` through `(j + a)
 /// ln 2`: f32 max abs error 2.5e-6 instead of 9.5e-7) and steps back by at most 2 ulp at
-/// adjacent inputs (measured 2, near u = 0.3; tested). The range reduction is shared; the two
-/// branches are a branch in scalar code (each step computes one of them, and `f32`'s `u >= 0`
-/// branch needs neither of the sigmoid's two divisions) and selects in the batch loops, which
-/// the compiler if-converts and vectorizes (the branches are pure arithmetic).
+/// adjacent inputs (measured 2, near u = 0.3; tested). The sigmoid takes `e^|u|` (its one
+/// division waits for no other); `f32`'s `u >= 0` branch `e^-|u|` and no sigmoid. The two
+/// branches are a branch in scalar code (each step computes one of them) and selects in the
+/// batch loops, which the compiler if-converts and vectorizes (the branches are pure
+/// arithmetic).
 #[inline]
 pub(crate) fn g_float<W: Real>(u: W) -> W {
-    let (p, k) = exp_neg_float(u.abs());
-    if u < W::ZERO { g_float_neg(p, k) } else { g_float_pos(u, p, k) }
+    if u < W::ZERO {
+        let (q, k) = exp_pos_float(u.abs());
+        g_float_neg(q, k)
+    } else {
+        g_float_pos(u)
+    }
 }
 
 /// Whether `W` has at least 40 bits of precision (`f64`): a constant-folded test.
@@ -125,11 +144,11 @@ fn is_wide<W: Real>() -> bool {
     W::from_f64(1.0 + 1.0 / (1u64 << 40) as f64) > W::ONE
 }
 
-/// [`g_float`] for `u < 0`, from `e^-|u| = p 2^-k`: `t (t Q(t))`, `t = sigmoid(u)`, capped at
+/// [`g_float`] for `u < 0`, from `e^|u| = q 2^k`: `t (t Q(t))`, `t = sigmoid(u)`, capped at
 /// the other branch's `g(0)`.
 #[inline(always)]
-fn g_float_neg<W: Real>(p: W, k: u32) -> W {
-    let t = sigmoid_neg_float(p, k).mul_exp2_neg(k);
+fn g_float_neg<W: Real>(q: W, k: u32) -> W {
+    let t = sigmoid_neg_float(q, k).mul_exp2_neg(k);
     // Constant-folded: the u >= 0 branch at u = 0 (p = 1, k = 0, T = 1/2).
     let g0 = if is_wide::<W>() {
         W::HALF.mul_bounded(softplus_float(W::HALF, 0))
@@ -139,13 +158,15 @@ fn g_float_neg<W: Real>(p: W, k: u32) -> W {
     t.mul_bounded(t.mul_bounded(horner_pos(&LOG1M_POS, t))).min(g0)
 }
 
-/// [`g_float`] for `u >= 0`, from `e^-u = p 2^-k`.
+/// [`g_float`] for `u >= 0`: `f64` from `e^u = q 2^k`, `f32` from `e^-u = p 2^-k`.
 #[inline(always)]
-fn g_float_pos<W: Real>(u: W, p: W, k: u32) -> W {
+fn g_float_pos<W: Real>(u: W) -> W {
     if is_wide::<W>() {
-        let big_t = sigmoid_neg_float(p, k);
+        let (q, k) = exp_pos_float(u);
+        let big_t = sigmoid_neg_float(q, k);
         W::ONE.sat_sub(big_t.mul_exp2_neg(k)).sat_mul(softplus_float(big_t, k))
     } else {
+        let (p, k) = exp_neg_float(u);
         g_float_pos_exact_u(u, p.mul_exp2_neg(k))
     }
 }
