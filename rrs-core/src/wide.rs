@@ -264,7 +264,10 @@ mod tests {
         #[test]
         fn sat_div_frac_equals_fixed(a in any::<i64>(), b in any::<i64>(), small in -1i64 << 40..1 << 40) {
             use fixed::types::I32F32;
-            for (a, b) in [(a, b), (small, b), (a, small), (small, small >> 20)] {
+            // Also ONE / b (numerator 2^64) and by powers of two (which divide it).
+            let one = 1i64 << 32;
+            let pow = 1i64 << small.rem_euclid(63);
+            for (a, b) in [(a, b), (small, b), (a, small), (small, small >> 20), (one, b), (-one, b), (one, small), (one, pow), (one, -pow), (one, 1), (one, -1), (one, 3)] {
                 let want = if b == 0 {
                     match a { 0 => 0, a if a > 0 => i64::MAX, _ => i64::MIN }
                 } else {
