@@ -135,24 +135,12 @@ impl<T: Fixed> ExactMoments<T> {
         let w = n_q.checked_sub(u128::from(s) * u128::from(s))?;
         let e = (libm::sqrt(crate::wide::to_f64(w)) * (1.0 / n as f64)) as u64;
         // sqrt(W) < 2^64: an s n at or above 2^64 is past the root.
-        let within = |s: u64| {
-            u64::try_from(u128::from(s) * u128::from(n))
-                .is_ok_and(|sn| u128::from(sn) * u128::from(sn) <= w)
-        };
-        if within(e) {
-            let up = e.checked_add(1)?;
-            if !within(up) {
-                Some(e)
-            } else if !within(up.checked_add(1)?) {
-                Some(up)
-            } else {
-                None
-            }
-        } else if e > 0 && within(e - 1) {
-            Some(e - 1)
-        } else {
-            None
-        }
+        floor_near(e, |s| {
+            Some(
+                u64::try_from(u128::from(s) * u128::from(n))
+                    .is_ok_and(|sn| u128::from(sn) * u128::from(sn) <= w),
+            )
+        })
     }
 
     /// `floor(std)` in raw units given `(m, r)`: the root of
@@ -192,7 +180,14 @@ pub(super) fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
         let sn = u64::try_from(u128::from(s) * u128::from(n)).ok()?;
         Some((u128::from(sn) * u128::from(sn)).checked_add(r2)? <= nd)
     };
-    let estimate = libm::sqrt(crate::wide::to_f64(d) * inv_n) as u64;
+    floor_near(libm::sqrt(crate::wide::to_f64(d) * inv_n) as u64, within)
+}
+
+/// The floor of a root from an estimate within one of it: the largest `s` of `estimate - 1`,
+/// `estimate`, `estimate + 1` for which `within(s)` holds (`within` is true exactly up to the
+/// floor). `None` when the floor is not among them, or where `within` cannot decide (`None`).
+#[inline]
+pub(super) fn floor_near(estimate: u64, within: impl Fn(u64) -> Option<bool>) -> Option<u64> {
     if within(estimate)? {
         let up = estimate.checked_add(1)?;
         if !within(up)? {

@@ -4,6 +4,7 @@
 use fixed::types::I16F16;
 
 use super::Moments;
+use super::exact::floor_near;
 use crate::num::Fixed;
 
 /// Exact sums for `I16F16` in 64-bit and 96-bit integers: count `n` (`u32`), `S = sum(x)`
@@ -128,23 +129,10 @@ impl ExactMoments32 {
         // std < 2^31 raw: the clamp only keeps the products below in 64 bits.
         let s = ((libm::sqrt(w_f) * (1.0 / n as f64)) as i64).clamp(0, 1 << 31) as u64;
         // s + 2 <= 2^31 + 2 and n < 2^32: s n < 2^64.
-        let within = |s: u64| {
+        floor_near(s, |s| {
             let sn = u128::from(s * n);
-            sn * sn <= w
-        };
-        if within(s) {
-            if !within(s + 1) {
-                Some(s)
-            } else if !within(s + 2) {
-                Some(s + 1)
-            } else {
-                None
-            }
-        } else if s > 0 && within(s - 1) {
-            Some(s - 1)
-        } else {
-            None
-        }
+            Some(sn * sn <= w)
+        })
     }
 
     /// `floor(std)` in raw units given `(m, r)`: on hosts with a hardware square root
