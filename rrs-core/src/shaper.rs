@@ -161,7 +161,8 @@ impl<T: Real> Config<T> {
     }
 
     /// `shape_with` for a finite reward and a precomputed `1 / alpha`.
-    #[inline]
+    #[cfg_attr(not(target_pointer_width = "32"), inline(always))]
+    #[cfg_attr(target_pointer_width = "32", inline)]
     fn shape_finite(&self, stats: &Summary<T>, alpha: T, inv_alpha: T::Work, r: T) -> T {
         let x = normalize(r, stats, self.scale, self.eps);
         f_alpha_inv(x, alpha, inv_alpha, self.activation)

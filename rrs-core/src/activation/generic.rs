@@ -128,7 +128,8 @@ fn softplus_float<W: Real>(big_t: W, k: u32) -> W {
 /// branches are a branch in scalar code (each step computes one of them) and selects in the
 /// batch loops, which the compiler if-converts and vectorizes (the branches are pure
 /// arithmetic).
-#[inline]
+#[cfg_attr(not(target_pointer_width = "32"), inline(always))]
+#[cfg_attr(target_pointer_width = "32", inline)]
 pub(crate) fn g_float<W: Real>(u: W) -> W {
     if u < W::ZERO {
         let (q, k) = exp_pos_float(u.abs());
@@ -198,7 +199,8 @@ pub(crate) fn g_rational_float<T: Real>(u: T) -> T {
 /// `g(u) / alpha = x` to every float's precision, and `alpha x` may overflow), capped at `x`
 /// from `alpha x >= 1` on (`g(u) < u` there) and at `MAX`; never NaN or infinite for finite
 /// `x` and valid `alpha`; [`Real::TINY`] for an invalid `alpha` (not finite, or `<= 0`).
-#[inline]
+#[cfg_attr(not(target_pointer_width = "32"), inline(always))]
+#[cfg_attr(target_pointer_width = "32", inline)]
 pub(crate) fn f_alpha_inv_float<T: Real>(
     x: T,
     alpha: T,

@@ -138,7 +138,8 @@ macro_rules! impl_float {
             fn sigmoid_rational_kernel(self) -> Self {
                 sigmoid_rational_generic(self)
             }
-            #[inline]
+            #[cfg_attr(not(target_pointer_width = "32"), inline(always))]
+            #[cfg_attr(target_pointer_width = "32", inline)]
             fn f_alpha_kernel(
                 x: Self,
                 alpha: Self,
