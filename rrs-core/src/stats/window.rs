@@ -126,9 +126,19 @@ impl<T: Real, const N: usize> WindowStats<T, N> {
     /// Mean and standard deviation of the window (which is not empty).
     #[inline]
     fn mean_std(&self, head: usize) -> (T, T) {
-        // The part of the last lap still in the window: ring[head..N], once a lap has ended.
-        let count = if self.ring.is_full() { (N - head) as u64 } else { 0 };
-        self.moments.window_mean_std(&self.suffix[head], count)
+        let (count, len) = self.parts(head);
+        self.moments.window_mean_std(&self.suffix[head], count, len)
+    }
+
+    /// The count of the last lap's part still in the window (`ring[head..N]` once a lap has
+    /// ended, 0 before) and the window's length (once full, the constant `N`).
+    #[inline]
+    fn parts(&self, head: usize) -> (u64, u64) {
+        if self.ring.is_full() {
+            ((N - head) as u64, N as u64)
+        } else {
+            (0, self.ring.len() as u64)
+        }
     }
 }
 
@@ -191,8 +201,8 @@ impl<T: Real, const N: usize> Statistics<T> for WindowStats<T, N> {
         let head = self.head();
         let max = self.suffix_max[head].max(self.lap_max);
         let min = self.suffix_min[head].min(self.lap_min);
-        let count = if self.ring.is_full() { (N - head) as u64 } else { 0 };
-        let mean = self.moments.window_mean(&self.suffix[head], count);
+        let (count, len) = self.parts(head);
+        let mean = self.moments.window_mean(&self.suffix[head], count, len);
         Some(Summary { count: self.count(), mean: mean.max(min).min(max), std: T::ZERO, min, max })
     }
 

@@ -151,7 +151,8 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
     }
 
     #[inline]
-    fn window_mean_std(&self, suffix: &Suffix<T>, count: u64) -> (T, T) {
+    fn window_mean_std(&self, suffix: &Suffix<T>, count: u64, len: u64) -> (T, T) {
+        debug_assert_eq!(len, count + self.n);
         if count == 0 {
             return (self.mean, self.std());
         }
@@ -159,9 +160,9 @@ impl<T: Float + Real> Moments<T> for Welford<T> {
             return (suffix.mean, Float::sqrt(suffix.m2 / T::from_count(count)));
         }
         // Chan et al.'s merge of the suffix (a) and the current lap (b); every term of the
-        // merged M2 is non-negative. One division, of counts only: it does not wait for the
-        // data.
-        let inv_n = T::ONE / T::from_count(count + self.n);
+        // merged M2 is non-negative. One division, of counts only, which in a full window
+        // (`len = N`) is a constant.
+        let inv_n = T::ONE / T::from_count(len);
         let wb = T::from_count(self.n) * inv_n;
         let d = self.mean - suffix.mean;
         let mean = suffix.mean + d * wb;

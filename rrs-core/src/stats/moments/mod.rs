@@ -30,12 +30,12 @@ macro_rules! window_by_exact_removal {
         fn window_end_lap(&mut self, _ring: &[$t], _suffix: &mut [()]) {}
 
         #[inline]
-        fn window_mean_std(&self, _suffix: &(), _count: u64) -> ($t, $t) {
+        fn window_mean_std(&self, _suffix: &(), _count: u64, _len: u64) -> ($t, $t) {
             self.mean_std()
         }
 
         #[inline]
-        fn window_mean(&self, _suffix: &(), _count: u64) -> $t {
+        fn window_mean(&self, _suffix: &(), _count: u64, _len: u64) -> $t {
             self.mean_of_mean_std()
         }
     };
@@ -130,12 +130,15 @@ pub trait Moments<T>: Copy + core::fmt::Debug + PartialEq {
     /// `suffix[i]` to the moments of `ring[i..]` and start a new lap (exact sums: nothing).
     fn window_end_lap(&mut self, ring: &[T], suffix: &mut [Self::Suffix]);
     /// Mean and standard deviation of a window made of the last lap's suffix `suffix` (of
-    /// `count` rewards; `count = 0` before the first lap has ended) and `self`'s rewards.
-    fn window_mean_std(&self, suffix: &Self::Suffix, count: u64) -> (T, T);
-    /// `window_mean_std(suffix, count).0`, bit for bit, without the standard deviation where
-    /// that costs (see [`mean_of_mean_std`](Self::mean_of_mean_std)). The default computes both.
+    /// `count` rewards; `count = 0` before the first lap has ended) and `self`'s rewards;
+    /// `len = count + self.count()`, the window's length, passed in because a full window's is
+    /// the constant `N` (so that its reciprocal is one too).
+    fn window_mean_std(&self, suffix: &Self::Suffix, count: u64, len: u64) -> (T, T);
+    /// `window_mean_std(suffix, count, len).0`, bit for bit, without the standard deviation
+    /// where that costs (see [`mean_of_mean_std`](Self::mean_of_mean_std)). The default
+    /// computes both.
     #[inline]
-    fn window_mean(&self, suffix: &Self::Suffix, count: u64) -> T {
-        self.window_mean_std(suffix, count).0
+    fn window_mean(&self, suffix: &Self::Suffix, count: u64, len: u64) -> T {
+        self.window_mean_std(suffix, count, len).0
     }
 }
