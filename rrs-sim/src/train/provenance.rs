@@ -20,14 +20,12 @@ pub struct Build {
     pub binary_hash: String,
 }
 
-/// FNV-1a, 64 bits.
+/// FNV-1a, 64 bits (the `fnv` crate's hasher): a hash that stays the same across Rust versions
+/// and platforms, unlike `std`'s `DefaultHasher`. The build fingerprint and the sweeps' run ids.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
+    let mut h = fnv::FnvHasher::default();
+    std::hash::Hasher::write(&mut h, bytes);
+    std::hash::Hasher::finish(&h)
 }
 
 /// The CPU model of this machine (`model name` of `/proc/cpuinfo`), or `unknown`. gemm picks

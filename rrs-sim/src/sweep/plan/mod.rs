@@ -57,7 +57,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 pub use config::{Executor, LocalConfig, OrderConfig, Override, SlurmConfig, is_slurm_size};
-pub use runs::{Flag, MAX_RUNS, OUTPUT_ONLY_FLAGS, Run, fnv1a64, is_output_only};
+pub use runs::{Flag, MAX_RUNS, OUTPUT_ONLY_FLAGS, Run, is_output_only};
 use runs::{flag_name, flag_value};
 use serde::{Deserialize, Serialize};
 

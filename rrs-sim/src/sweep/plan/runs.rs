@@ -6,6 +6,7 @@ use anyhow::{Result, bail};
 use serde::{Deserialize, Serialize};
 
 use super::Plan;
+use crate::train::provenance::fnv1a64;
 
 /// One flag of a run's `train` command.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Deserialize, Serialize)]
@@ -93,17 +94,6 @@ pub(super) fn flag_value(key: &str, v: &toml::Value) -> Result<Option<Option<Str
         toml::Value::Boolean(false) => return Ok(None),
         other => bail!("`{key}`: {} values cannot be a flag", other.type_str()),
     })))
-}
-
-/// FNV-1a, 64 bits: a hash that stays the same across Rust versions and platforms, unlike
-/// `std`'s `DefaultHasher`.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
 }
 
 /// Lowercase letters, digits and `.`; anything else becomes `-`.
@@ -287,12 +277,5 @@ mod tests {
             b[0].id,
             format!("hopper-none-noise0.0-s0-{:08x}", fnv1a64(key.as_bytes()) & 0xffff_ffff)
         );
-    }
-
-    #[test]
-    fn fnv_matches_the_reference_vectors() {
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
     }
 }
