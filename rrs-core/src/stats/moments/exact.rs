@@ -133,7 +133,11 @@ impl<T: Fixed> ExactMoments<T> {
         // n Q >= S^2 (Cauchy-Schwarz), so S^2 < 2^128 and |S| < 2^64.
         let s = u64::try_from(self.sum.unsigned_abs()).ok()?;
         let w = n_q.checked_sub(u128::from(s) * u128::from(s))?;
-        let e = (libm::sqrt(crate::wide::to_f64(w)) * (1.0 / n as f64)) as u64;
+        // The count and the estimate through i64 (one instruction each way on x86-64, where
+        // u64 <-> f64 are longer sequences): n < 2^63, and an estimate at or past 2^63 (never a
+        // floor here) saturates and fails the check below.
+        let inv_n = 1.0 / <f64 as crate::num::Real>::from_count(n);
+        let e = (libm::sqrt(crate::wide::to_f64(w)) * inv_n) as i64 as u64;
         // sqrt(W) < 2^64: an s n at or above 2^64 is past the root.
         floor_near(e, |s| {
             Some(
@@ -173,14 +177,15 @@ impl<T: Fixed> ExactMoments<T> {
 #[inline]
 pub(super) fn std_raw_float(n: u64, d: u128, r: u64) -> Option<u64> {
     // 1 / n first: it does not wait for D, so D's chain has a product where it had a quotient.
-    let inv_n = 1.0 / n as f64;
+    let inv_n = 1.0 / <f64 as crate::num::Real>::from_count(n);
     let nd = d.checked_mul(u128::from(n))?;
     let r2 = u128::from(r) * u128::from(r);
     let within = |s: u64| -> Option<bool> {
         let sn = u64::try_from(u128::from(s) * u128::from(n)).ok()?;
         Some((u128::from(sn) * u128::from(sn)).checked_add(r2)? <= nd)
     };
-    floor_near(libm::sqrt(crate::wide::to_f64(d) * inv_n) as u64, within)
+    // Through i64, as in `std_raw_root` (the estimate is below 2^52 where it can be right).
+    floor_near(libm::sqrt(crate::wide::to_f64(d) * inv_n) as i64 as u64, within)
 }
 
 /// The floor of a root from an estimate within one of it: the largest `s` of `estimate - 1`,
